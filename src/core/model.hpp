@@ -56,10 +56,14 @@ struct Model {
   Vec3 gravity;
   double dt = 0.0;        // s
   double duration = 0.0;  // s
-  double skin = 0.0;      // m, Verlet skin of the neighbour list
+  double skin = 0.0;      // m, Verlet skin of the neighbour list (its least value)
+  // Skin tuned to the flow: at each rebuild a particle gets the share of the skin it needs to last
+  // skin_steps steps at its current speed, between skin / 2 and skin_cap (0: skin / 2 for all).
+  double skin_steps = 0.0;
+  double skin_cap = 0.0;  // m, the largest share one particle may get
   std::uint64_t seed = 0;
   OutputSpec output;
-  ScreenInfo screen;                // filled by the roller-screen builder
+  ScreenInfo screen;  // filled by the roller-screen builder
 
   std::size_t nmat() const { return materials.size(); }
   double period(int axis) const { return domain_max[axis] - domain_min[axis]; }

@@ -168,16 +168,17 @@ double effective_skin(const Model& model, double max_radius) {
 
 bool skin_exceeded(const Model& model, const State& state) {
   const auto& p = state.p;
-  const double lim2 = 0.25 * model.skin * model.skin;
-  // Moving meshes count against the same half skin as the particles.
+  // Moving meshes have half the least skin; each particle its own share (skin_half).
   if (max_wall_travel(model, state.time - state.rebuild_time) > 0.5 * model.skin) return true;
+  if (state.skin_half.size() != p.size()) return true;
   const long n = static_cast<long>(p.size());
+  const double* lim = state.skin_half.data();
   int exceeded = 0;
   const bool per = model.any_periodic();
 #pragma omp parallel for schedule(static) reduction(| : exceeded) if (n > k_parallel_min)
   for (long i = 0; i < n; ++i) {
     const Vec3 d = p.pos[i] - p.pos_at_rebuild[i];
-    if (norm2(per ? model.min_image(d) : d) > lim2) exceeded |= 1;
+    if (norm2(per ? model.min_image(d) : d) > lim[i] * lim[i]) exceeded |= 1;
   }
   return exceeded != 0;
 }
@@ -188,12 +189,29 @@ void rebuild_neighbours(const Model& model, State& s) {
   std::vector<OldContact> old_pairs, old_walls;
   live_contacts(s, old_pairs, old_walls);
 
+  // 0. Each particle's share of the skin: a pair (i, j) is listed when its gap is below
+  //    h_i + h_j, and the lists stand while every particle stays within h_i of where it was, so no
+  //    pair can close unseen. The least share is skin / 2 (JKR's attached gap fits in two of
+  //    them); a moving particle gets what lasts skin_steps steps at its speed, up to skin_cap, so a
+  //    few fast ones (a falling feed) no longer force a rebuild every other step.
+  const double h0 = 0.5 * skin;
+  auto& h_unsorted = s.scratch_skin;
+  h_unsorted.resize(p.size());
+  double hmax = h0;
+  const double h_per_speed = model.skin_steps * model.dt;
+  const double h_cap = std::max(h0, model.skin_cap);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double h = std::clamp(norm(p.vel[i]) * h_per_speed, h0, h_cap);
+    h_unsorted[i] = h;
+    hmax = std::max(hmax, h);
+  }
+
   // 1. Drop removed particles (collected or lost), sort the rest by cell (stable radix sort).
   double rmax = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) rmax = std::max(rmax, p.radius[i]);
   CellGrid& grid = s.grid;
   const int dims0[3] = {grid.nx, grid.ny, grid.nz};
-  size_grid(model, 2.0 * rmax + skin, p.size(), grid);
+  size_grid(model, 2.0 * (rmax + hmax), p.size(), grid);
   const std::size_t ncell = static_cast<std::size_t>(grid.nx) * grid.ny * grid.nz;
   if (grid.nx != dims0[0] || grid.ny != dims0[1] || grid.nz != dims0[2] ||
       grid.first.size() != ncell) {
@@ -232,6 +250,8 @@ void rebuild_neighbours(const Model& model, State& s) {
     grid.last[c] = static_cast<std::uint32_t>(k + 1);
   }
   p.permute(order);
+  s.skin_half.resize(n);
+  for (std::size_t k = 0; k < n; ++k) s.skin_half[k] = h_unsorted[order[k]];
   grid.n_sorted = n;
   s.removed_pending = 0;
 
@@ -243,7 +263,8 @@ void rebuild_neighbours(const Model& model, State& s) {
   const Vec3* pos = p.pos.data();
   auto& spheres = s.scratch_spheres;  // centre and radius side by side: one load per candidate
   spheres.resize(n);
-  for (std::size_t i = 0; i < n; ++i) spheres[i] = {pos[i].x, pos[i].y, pos[i].z, rad[i]};
+  const double* hs = s.skin_half.data();
+  for (std::size_t i = 0; i < n; ++i) spheres[i] = {pos[i].x, pos[i].y, pos[i].z, rad[i] + hs[i]};
   auto& pl = s.pairs;
   pl.begin.assign(n + 1, 0);
   const long nl = static_cast<long>(n);
@@ -291,10 +312,10 @@ void rebuild_neighbours(const Model& model, State& s) {
         }
         const std::size_t row0 = m;
         const Sphere si = sp[i];
-        const double ri = si.r + skin;
-        // Cells farther from x_i than any partner can reach (r_i + r_max + skin, with a margin
-        // far above the rounding of the cell bounds) hold no pair: skipped.
-        const double reach = (ri + rmax) * (1.0 + 1e-9) + 1e-12;
+        const double ri = si.r;  // r_i + h_i
+        // Cells farther from x_i than any partner can reach (r_i + h_i + r_max + h_max, with a
+        // margin far above the rounding of the cell bounds) hold no pair: skipped.
+        const double reach = (ri + rmax + hmax) * (1.0 + 1e-9) + 1e-12;
         const double reach2 = reach * reach;
         double gx[3], gy[3], gz[3];  // squared distance to each neighbour cell along each axis
         axis_gaps(xs, si.x - grid.origin.x, cx, w.x, gx);
@@ -391,7 +412,7 @@ void rebuild_neighbours(const Model& model, State& s) {
     const bool bounded = element_bounds(model, s, e, lo, hi);
     std::array<int, 3> c0{0, 0, 0}, c1{grid.nx - 1, grid.ny - 1, grid.nz - 1};
     if (bounded) {
-      const double margin = rmax + skin;
+      const double margin = rmax + hmax + h0;
       c0 = cell3(grid, lo - Vec3{margin, margin, margin});
       c1 = cell3(grid, hi + Vec3{margin, margin, margin});
     }
@@ -401,7 +422,7 @@ void rebuild_neighbours(const Model& model, State& s) {
       // More cells than particles (a plane, a large box): test the particles themselves. The
       // same candidates in the same order, since the particles are sorted by cell.
       for (std::uint32_t i = 0; i < n; ++i)
-        if (element_distance(model, s, e, pos[i]) < rad[i] + skin) cand.emplace_back(i, e);
+        if (element_distance(model, s, e, pos[i]) < rad[i] + hs[i] + h0) cand.emplace_back(i, e);
       continue;
     }
     for (int cz = c0[2]; cz <= c1[2]; ++cz)
@@ -409,7 +430,8 @@ void rebuild_neighbours(const Model& model, State& s) {
         for (int cx = c0[0]; cx <= c1[0]; ++cx) {
           const std::size_t cell = linear(grid, cx, cy, cz);
           for (std::uint32_t i = grid.first[cell]; i < grid.last[cell]; ++i)
-            if (element_distance(model, s, e, pos[i]) < rad[i] + skin) cand.emplace_back(i, e);
+            if (element_distance(model, s, e, pos[i]) < rad[i] + hs[i] + h0)
+              cand.emplace_back(i, e);
         }
   }
   wl.begin.assign(n + 1, 0);

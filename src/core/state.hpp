@@ -85,6 +85,8 @@ struct State {
   std::vector<std::uint32_t> scratch_order;  // (n) reused by the sort at rebuild
   std::vector<std::uint32_t> scratch_sort;   // (n) the sort's second buffer
   std::vector<Sphere> scratch_spheres;       // (n) positions and radii at rebuild
+  std::vector<double> skin_half;     // (n) how far each particle may move before the next rebuild
+  std::vector<double> scratch_skin;  // (n) the same before the sort
   std::vector<std::vector<std::uint32_t>> scratch_rows;  // (nchunk)(*) pair rows being built
 };
 

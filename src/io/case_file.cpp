@@ -241,6 +241,8 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
     dt_explicit = sim.positive("dt");
   }
   const double skin_given = sim.positive("skin", 0.0, true);
+  const double skin_steps = sim.positive("skin_steps", 15.0, true);
+  const double skin_cap_given = sim.positive("skin_cap", 0.0, true);
   sim.finish();
 
   // [domain] (a screen builds its own)
@@ -461,15 +463,22 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
   }
   m.skin = skin_given > 0.0 ? skin_given : 0.2 * (rmin > 0.0 ? rmin : 1e-3);
   m.skin = std::max(m.skin, 1.2 * max_attached_gap(m, rmax));
+  m.skin_steps = skin_steps;
+  // A fast particle's share of the skin: by default a quarter of the largest radius (it widens the
+  // cells, and so every particle's candidates, by twice that), at least the least share.
+  m.skin_cap = std::max(0.5 * m.skin, skin_cap_given > 0.0 ? skin_cap_given : 0.25 * rmax);
   m.sink_index = index_sinks(m.sinks);
   for (int a = 0; a < 3; ++a)
-    if (m.periodic[a] && m.period(a) < 2.0 * (2.0 * rmax + m.skin))
+    if (m.periodic[a] && m.period(a) < 2.0 * (2.0 * rmax + m.skin)) {
       throw CaseError(
           path, dom.line_of("periodic"), "domain.periodic",
           fmt::format("the periodic length {:.4g} m along axis {} is shorter than twice "
                       "the contact range 2 (2 r_max + skin) = {:.4g} m",
                       m.period(a), a, 2.0 * (2.0 * rmax + m.skin)),
           "widen the domain along that axis");
+    } else if (m.periodic[a]) {  // fast particles' shares must not reach their own image
+      m.skin_cap = std::min(m.skin_cap, std::max(0.5 * m.skin, 0.25 * m.period(a) - rmax));
+    }
   return c;
 }
 

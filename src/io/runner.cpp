@@ -262,6 +262,18 @@ RunSummary run_case(const Case& c, const RunOptions& opt) {
 
   const bool tty = isatty(STDERR_FILENO) != 0;
   const auto t0 = std::chrono::steady_clock::now();
+  // performance.csv: cumulative wall time and work at each streams bin, so that the cost of any
+  // window of the run (e.g. after the fill) can be read off; rewritten with the tables.
+  std::string perf =
+      "time_s,wall_s,particles,steps,particle_steps,neighbour_rebuilds,pair_list_entries\n";
+  auto perf_row = [&] {
+    perf += fmt::format(
+        "{:.6g},{:.6f},{},{},{:.0f},{},{}\n", s.time,
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+        particles_in_domain(s), r.steps, r.particle_steps, s.rebuilds, s.pairs.j.size());
+    write_atomic(out / "performance.csv", perf);
+  };
+  perf_row();
   auto last_report = t0;
   for (std::int64_t k = 0; k < nsteps && !g_stop; ++k) {
     step(m, s);
@@ -271,6 +283,7 @@ RunSummary run_case(const Case& c, const RunOptions& opt) {
     maybe_vtk();
     if (s.time + 0.5 * m.dt >= next_streams) {  // a finished time bin: tables on disk
       write_tables();
+      perf_row();
       next_streams += m.output.streams_interval;
     }
     if ((k & 63) == 0 && !opt.quiet) {

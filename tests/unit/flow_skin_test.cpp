@@ -1,0 +1,100 @@
+// The skin tuned to the flow (Model::skin_steps): fast particles get a wider share of the skin,
+// so the lists last longer, and still no contact is ever missed. Checked against brute force at
+// every step of a fast, dense periodic gas over a floor.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+
+#include "core/neighbour.hpp"
+#include "core/step.hpp"
+#include "support/scenario.hpp"
+
+namespace pdem::test {
+namespace {
+
+struct GasRun {
+  std::int64_t rebuilds = 0;
+  std::int64_t pair_contacts = 0;  // overlapping pairs seen over all steps
+  std::int64_t wall_contacts = 0;
+  std::int64_t missed = 0;  // contacts not in the lists (must stay 0)
+};
+
+// 400 pellets of 3-10 mm in a 0.12 m periodic square over a floor, thrown at up to 4 m/s: the
+// falling feed and the bed of a screen in one box. Every step, every overlapping pair must be in
+// the half list and every particle touching the floor must list it.
+GasRun run_gas(double skin_steps) {
+  Model m = make_model({pellet_material(), steel_material()},
+                       Interaction{0.3, 0.5, 0.0, 0.0, 0.0, 0.0, 1.0});
+  m.domain_min = Vec3{0.0, 0.0, -0.01};
+  m.domain_max = Vec3{0.12, 0.12, 0.3};
+  m.periodic = {true, true, false};
+  add_plane(m, {0, 0, 0}, {0, 0, 1}, 1);
+  m.gravity = Vec3{0, 0, -9.81};
+  m.dt = 2e-5;
+  m.skin = 6e-4;
+  m.skin_steps = skin_steps;
+  m.skin_cap = 2.5e-3;  // a quarter of the largest radius, as a case file sets it
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  State s;
+  for (int k = 0; k < 400; ++k) {
+    const double r = 0.0015 + 0.0035 * u(rng);
+    const int layer = k / 36, slot = k % 36;
+    const Vec3 x{(slot % 6 + 0.5) * 0.02, (slot / 6 + 0.5) * 0.02, 0.012 + 0.022 * layer};
+    const double speed = k % 3 == 0 ? 4.0 : 0.3;  // a third fast, the rest slow
+    Vec3 v{u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5};
+    v = v * (speed / norm(v));
+    add_particle(m, s, ParticleInit{0, r, x, v, {}, false, -1});
+  }
+  initialize(m, s);
+  GasRun out;
+  for (int step_k = 0; step_k < 1500; ++step_k) {
+    step(m, s);
+    if (out.missed > 10) break;  // enough said
+    const Particles& p = s.p;
+    const std::size_t n = p.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t j = i + 1; j < n; ++j) {
+        const Vec3 d = m.min_image(p.pos[i] - p.pos[j]);
+        if (norm(d) >= p.radius[i] + p.radius[j]) continue;
+        out.pair_contacts += 1;
+        const auto* b = s.pairs.j.data() + s.pairs.begin[i];
+        const auto* e = s.pairs.j.data() + s.pairs.begin[i + 1];
+        if (std::find(b, e, static_cast<std::uint32_t>(j)) == e) {
+          ADD_FAILURE() << "step " << step_k << ": overlapping pair " << p.id[i] << "-" << p.id[j]
+                        << " is not in the list";
+          out.missed += 1;
+        }
+      }
+      if (p.pos[i].z < p.radius[i]) {
+        out.wall_contacts += 1;
+        if (s.walls.begin[i + 1] == s.walls.begin[i]) {
+          ADD_FAILURE() << "step " << step_k << ": particle " << p.id[i]
+                        << " touches the floor unlisted";
+          out.missed += 1;
+        }
+      }
+    }
+  }
+  out.rebuilds = s.rebuilds;
+  return out;
+}
+
+TEST(FlowSkin, NoContactMissedAndFewerRebuilds) {
+  const GasRun fixed = run_gas(0.0);
+  const GasRun tuned = run_gas(15.0);
+  // The check must have seen contacts of both kinds to mean anything.
+  EXPECT_GT(fixed.pair_contacts, 1000);
+  EXPECT_GT(tuned.pair_contacts, 1000);
+  EXPECT_GT(tuned.wall_contacts, 1000);
+  EXPECT_EQ(fixed.missed, 0);
+  EXPECT_EQ(tuned.missed, 0);
+  // A fixed half skin of 0.3 mm lasts 3-4 steps at 4 m/s (80 um per step); a fast particle's
+  // share of 15 steps of travel, capped at 2.5 mm, lasts about 15: at least twice fewer rebuilds.
+  EXPECT_LT(2 * tuned.rebuilds, fixed.rebuilds)
+      << "tuned " << tuned.rebuilds << " fixed " << fixed.rebuilds;
+}
+
+}  // namespace
+}  // namespace pdem::test
