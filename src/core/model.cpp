@@ -16,6 +16,10 @@ void mix_pair(const Material& a, const Material& b, PairParams& p) {
   const double le = std::log(std::max(p.restitution, 1e-12));
   p.beta = p.restitution >= 1.0 ? 0.0 : le / std::sqrt(le * le + jkr::k_pi * jkr::k_pi);
   p.yield_strength = std::min(a.yield_strength, b.yield_strength);
+  p.jkr_c = p.gamma > 0.0 ? std::sqrt(4.0 * jkr::k_pi * p.gamma / p.e_star) : 0.0;
+  p.damp_n = -k_two_sqrt_5_6 * p.beta;
+  // S_t / S_n = 8 G* a / (2 E* a) = 4 G* / E*, so sqrt(S_t m*) = sqrt(S_n m*) sqrt(4 G* / E*).
+  p.damp_t_n = p.damp_n * std::sqrt(4.0 * p.g_star / p.e_star) * p.tangential_damping;
 }
 
 double rayleigh_time(const Material& m, double radius) {

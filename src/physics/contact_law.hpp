@@ -19,8 +19,6 @@ struct NormalPart {
   bool damped = true;   // Tsuji/EDEM normal dashpot applies
 };
 
-inline constexpr double k_two_sqrt_5_6 = 1.8257418583505538;  // 2 sqrt(5/6)
-
 template <NormalModel NM>
 PDEM_HD inline NormalPart normal_part(const ContactGeometry& g, const PairParams& p,
                                       ContactHistory& h) {
@@ -47,7 +45,7 @@ PDEM_HD inline NormalPart normal_part(const ContactGeometry& g, const PairParams
     }
     // a = x^2 from x^4 - cR x - R delta = 0: Newton from the last step's root (one to three
     // steps in a running contact), the closed form for a new contact or a large jump.
-    const double c = std::sqrt(4.0 * jkr::k_pi * p.gamma / p.e_star);
+    const double c = p.jkr_c;
     const double cr = c * g.r_eff, rd = g.r_eff * d;
     double x = h.root > 0.0f ? jkr::root_newton(h.root, cr, rd) : 0.0;
     if (x == 0.0) x = jkr::root_closed_form(cr, rd);
@@ -115,20 +113,18 @@ PDEM_HD inline ContactResult contact_law(const ContactGeometry& g, const PairPar
   // Not clamped: the damped force may pull while the bodies overlap, which is what makes the
   // rebound restitution equal e at every speed (SPEC §3).
   double fn = np.force;
-  if (np.damped) {
-    const double sn = 2.0 * p.e_star * np.radius;
-    fn -= -k_two_sqrt_5_6 * p.beta * std::sqrt(sn * g.m_eff) * vn_d;
-  }
+  // sqrt(S_n m*), S_n = 2 E* a: both dashpots scale with it (S_t / S_n is a constant of the pair).
+  const double root_sn_m = std::sqrt(2.0 * p.e_star * np.radius * g.m_eff);
+  if (np.damped) fn -= p.damp_n * root_sn_m * vn_d;
 
   // Mindlin no-slip tangential spring S_t = 8G* a with history rotated into the current tangent
   // plane (magnitude kept), dashpot as EDEM, Coulomb limit on the total tangential force.
-  const double shear_len = norm(h.shear);
   Vec3 xi = tangential(h.shear, n);
-  const double xi_len = norm(xi);
-  if (xi_len > 0.0) xi = xi * (shear_len / xi_len);
+  const double xi2 = norm2(xi);
+  if (xi2 > 0.0) xi = xi * std::sqrt(norm2(h.shear) / xi2);
   xi += vt * dt;
   const double st = 8.0 * p.g_star * np.radius;
-  const double ct = -k_two_sqrt_5_6 * p.beta * std::sqrt(st * g.m_eff) * p.tangential_damping;
+  const double ct = p.damp_t_n * root_sn_m;
   Vec3 ft = -st * xi - ct * vt_d;
   // Coulomb limit on the elastic (JKR: repulsive) load. The dashpot part of the normal force
   // integrates to zero over an impact, so a contact sliding throughout gets exactly mu times the

@@ -64,10 +64,12 @@ inline constexpr int k_newton_max = 6;
 
 // The same root by Newton's method from `seed` (> 0), the previous step's root of the same
 // contact. The quartic is convex and increasing on the whole stable branch (x^3 > cR/4, where
-// every root lies), so Newton converges from any seed there, overshooting at most once. Stops
-// once a step moves x by at most 1e-10 x: the error squares at each step (constant ~ 1.5/x, ~8/x
-// near the break), so what is left is far below rounding. Returns 0 when it has not converged in
-// k_newton_max steps or the seed is off the stable branch: take root_closed_form then.
+// every root lies), so Newton converges from any seed there, overshooting at most once. The error
+// squares at each step (e' = K e^2, K ~ 1.5/x, ~8/x near the break), so a step that moved x by
+// dx <= 1e-5 x leaves at most 8e-10 x (typically 1e-10 x, and the force is stationary in a at the
+// pull-off): it stops there, one step earlier than a test for convergence to rounding would.
+// Returns 0 when it has not converged in k_newton_max steps or the seed is off the stable branch:
+// take root_closed_form then.
 PDEM_HD inline double root_newton(double seed, double cr, double rd) {
   double x = seed;
   for (int it = 0; it < k_newton_max; ++it) {
@@ -76,7 +78,7 @@ PDEM_HD inline double root_newton(double seed, double cr, double rd) {
     if (!(df > 0.0)) return 0.0;
     const double dx = (x2 * x2 - cr * x - rd) / df;
     x -= dx;
-    if (std::fabs(dx) <= 1e-10 * x) return x;
+    if (std::fabs(dx) <= 1e-5 * x) return x;
   }
   return 0.0;
 }

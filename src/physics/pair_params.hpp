@@ -10,6 +10,8 @@ enum class NormalModel : std::uint8_t { hertz_mindlin, jkr, hysteretic_spring, l
 // Rolling resistance law of the whole case.
 enum class RollingModel : std::uint8_t { none, constant_torque, rvd, epsd };
 
+inline constexpr double k_two_sqrt_5_6 = 1.8257418583505538;  // 2 sqrt(5/6), EDEM's dashpots
+
 struct PairParams {
   double e_star = 0.0;              // effective Young's modulus E* (Pa)
   double g_star = 0.0;              // effective shear modulus G* (Pa)
@@ -22,6 +24,10 @@ struct PairParams {
   double yield_strength = 0.0;      // min(Y1, Y2) for the hysteretic spring (Pa)
   double rolling_damping = 0.0;     // EPSD viscous damping ratio eta_r
   double tangential_damping = 1.0;  // factor on the EDEM tangential dashpot (1 = EDEM)
+  // Derived by mix_pair, so that the contact law does not recompute them for every contact:
+  double jkr_c = 0.0;     // sqrt(4 pi gamma / E*): the overlap law's x^4 - c R* x - R* delta
+  double damp_n = 0.0;    // -2 sqrt(5/6) beta: F_d = damp_n sqrt(S_n m*) v_n
+  double damp_t_n = 0.0;  // the tangential dashpot over sqrt(S_n m*): damp_n sqrt(4 G*/E*) factor
 };
 
 }  // namespace pdem
