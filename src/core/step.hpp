@@ -29,4 +29,8 @@ std::size_t particles_in_domain(const State& state);
 // Kinetic energy (translational + rotational) of all particles, summed in index order.
 double kinetic_energy(const State& state);
 
+// Bytes the state holds in its arrays (capacities: particles, lists, grid, scratch), without the
+// sinks' records of collected particles: the engine's memory for this many particles.
+std::size_t engine_bytes(const State& state);
+
 }  // namespace pdem

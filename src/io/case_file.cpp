@@ -140,10 +140,8 @@ toml::table load_document(const std::string& path, std::string& hashed, int dept
 
 NormalModel parse_normal(TomlReader& r) {
   const std::string s = r.string("model", "hertz_mindlin");
-  if (s == "hertz_mindlin") return NormalModel::hertz_mindlin;
-  if (s == "hertz_mindlin_jkr") return NormalModel::jkr;
-  if (s == "hysteretic_spring") return NormalModel::hysteretic_spring;
-  if (s == "hertz_mindlin_linear_cohesion") return NormalModel::linear_cohesion;
+  for (int k = 0; k < 4; ++k)
+    if (s == k_normal_names[k]) return static_cast<NormalModel>(k);
   r.fail(
       "model", "unknown contact model \"" + s + "\"",
       "one of hertz_mindlin, hertz_mindlin_jkr, hysteretic_spring, hertz_mindlin_linear_cohesion");
@@ -151,10 +149,8 @@ NormalModel parse_normal(TomlReader& r) {
 
 RollingModel parse_rolling(TomlReader& r) {
   const std::string s = r.string("rolling", "none");
-  if (s == "none") return RollingModel::none;
-  if (s == "constant_torque") return RollingModel::constant_torque;
-  if (s == "rvd") return RollingModel::rvd;
-  if (s == "epsd") return RollingModel::epsd;
+  for (int k = 0; k < 4; ++k)
+    if (s == k_rolling_names[k]) return static_cast<RollingModel>(k);
   r.fail("rolling", "unknown rolling model \"" + s + "\"",
          "one of none, constant_torque, rvd, epsd");
 }

@@ -134,6 +134,34 @@ nlohmann::json run_json(const Case& c, const State& s, const RunSummary& r, int 
   j["threads"] = threads;
   j["neighbour_rebuilds"] = s.rebuilds;
   j["skin"] = m.skin;
+  j["skin_steps"] = m.skin_steps;
+  j["engine_bytes"] = engine_bytes(s);
+  {  // the physics as the case gave it, for the report and for whoever reruns it
+    nlohmann::json mats = nlohmann::json::array(), inter = nlohmann::json::array();
+    for (const Material& mat : m.materials)
+      mats.push_back({{"name", mat.name},
+                      {"density", mat.density},
+                      {"poisson", mat.poisson},
+                      {"youngs_modulus", mat.youngs_modulus},
+                      {"shear_modulus", mat.shear_modulus}});
+    for (std::size_t a = 0; a < m.nmat(); ++a)
+      for (std::size_t b = a; b < m.nmat(); ++b) {
+        if (!m.pair_defined[a * m.nmat() + b]) continue;
+        const PairParams& pp = m.pair(a, b);
+        inter.push_back({{"pair", {m.materials[a].name, m.materials[b].name}},
+                         {"restitution", pp.restitution},
+                         {"static_friction", pp.mu_s},
+                         {"rolling_friction", pp.mu_r},
+                         {"surface_energy", pp.gamma},
+                         {"cohesion_energy_density", pp.cohesion},
+                         {"e_star", pp.e_star},
+                         {"g_star", pp.g_star}});
+      }
+    j["contact"] = {{"model", k_normal_names[static_cast<int>(m.normal)]},
+                    {"rolling", k_rolling_names[static_cast<int>(m.rolling)]},
+                    {"materials", mats},
+                    {"interactions", inter}};
+  }
   j["particles"] = in_domain;
   j["balance"] = {{"inserted", s.balance.inserted},
                   {"in_domain", in_domain},
@@ -266,7 +294,10 @@ RunSummary run_case(const Case& c, const RunOptions& opt) {
   // window of the run (e.g. after the fill) can be read off; rewritten with the tables.
   std::string perf =
       "time_s,wall_s,particles,steps,particle_steps,neighbour_rebuilds,pair_list_entries\n";
+  std::int64_t perf_steps = -1;  // steps at the last row
   auto perf_row = [&] {
+    if (r.steps == perf_steps) return;
+    perf_steps = r.steps;
     perf += fmt::format(
         "{:.6g},{:.6f},{},{},{:.0f},{},{}\n", s.time,
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
@@ -304,6 +335,7 @@ RunSummary run_case(const Case& c, const RunOptions& opt) {
   r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.interrupted = g_stop != 0;
   write_tables();
+  perf_row();  // the end, unless a bin just ended there
   std::signal(SIGINT, old_int);
   std::signal(SIGTERM, old_term);
   write_atomic(

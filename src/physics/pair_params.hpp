@@ -10,6 +10,11 @@ enum class NormalModel : std::uint8_t { hertz_mindlin, jkr, hysteretic_spring, l
 // Rolling resistance law of the whole case.
 enum class RollingModel : std::uint8_t { none, constant_torque, rvd, epsd };
 
+// The case-file names of the models (docs/case-file.md, [contact]), in enum order.
+inline constexpr const char* k_normal_names[] = {
+    "hertz_mindlin", "hertz_mindlin_jkr", "hysteretic_spring", "hertz_mindlin_linear_cohesion"};
+inline constexpr const char* k_rolling_names[] = {"none", "constant_torque", "rvd", "epsd"};
+
 inline constexpr double k_two_sqrt_5_6 = 1.8257418583505538;  // 2 sqrt(5/6), EDEM's dashpots
 
 struct PairParams {

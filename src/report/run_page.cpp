@@ -79,8 +79,13 @@ void case_section(Page& page, const fs::path& dir, const json& run) {
     h += "<div><h3>Feed</h3>" + facts(feed_facts(dir, sc)) + "</div>";
   }
   const double dt = run.value("dt", 0.0);
+  const json contact = run.value("contact", json::object());
   h += "<div><h3>Physics</h3>" +
-       facts({{"time step", fmt::format("{} s ({} % of the Rayleigh time)", num(dt, 3),
+       facts({{"contact model", contact.empty()
+                                    ? std::string("(not in run.json)")
+                                    : text_of(contact, "model") + ", rolling resistance " +
+                                          text_of(contact, "rolling")},
+              {"time step", fmt::format("{} s ({} % of the Rayleigh time)", num(dt, 3),
                                         num(100 * run.value("dt_fraction_of_rayleigh", 0.0), 3))},
               {"duration",
                fmt::format("{} s simulated of {} s", num(run.value("simulated_time", json())),
@@ -90,8 +95,29 @@ void case_section(Page& page, const fs::path& dir, const json& run) {
               {"case file", text_of(run, "case") + " (hash " + text_of(run, "case_hash") + ")"}}) +
        "</div></div>\n";
   page.html(h);
-  for (const char* key : {"materials", "physics", "contact_model"})
-    if (run.contains(key)) page.html("<h3>" + esc(key) + "</h3>" + json_html(run[key]));
+  if (contact.contains("materials")) {
+    Table mt;
+    mt.header = {"material", "density (kg/m³)", "Poisson", "G (MPa)", "E (MPa)"};
+    mt.numeric = {false, true, true, true, true};
+    for (const auto& mat : contact["materials"])
+      mt.rows.push_back({text_of(mat, "name"), num(mat.value("density", json())),
+                         num(mat.value("poisson", json())),
+                         num(1e-6 * mat.value("shear_modulus", 0.0)),
+                         num(1e-6 * mat.value("youngs_modulus", 0.0))});
+    Table it;
+    it.header = {"pair", "restitution", "μs", "μr", "γ (J/m²)", "E* (MPa)"};
+    it.numeric = {false, true, true, true, true, true};
+    for (const auto& in : contact.value("interactions", json::array())) {
+      std::string pair;
+      for (const auto& nm : in.value("pair", json::array()))
+        pair += (pair.empty() ? "" : " – ") + esc(nm.get<std::string>());
+      it.rows.push_back(
+          {pair, num(in.value("restitution", json())), num(in.value("static_friction", json())),
+           num(in.value("rolling_friction", json())), num(in.value("surface_energy", json())),
+           num(1e-6 * in.value("e_star", 0.0))});
+    }
+    page.html("<h3>Materials and interactions</h3>" + mt.html() + it.html());
+  }
   if (!sc.contains("sections")) return;
   Table t;
   t.header = {"section",   "stream", "length (m)",  "built (m)",

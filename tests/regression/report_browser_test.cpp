@@ -43,7 +43,11 @@ std::string missing_tools() {
 }
 
 TEST(ReportBrowser, RunAndStudyPagesRenderInChromium) {
-  if (const std::string why = missing_tools(); !why.empty()) GTEST_SKIP() << why;
+  if (const std::string why = missing_tools(); !why.empty()) {
+    // CI runs after scripts/setup, which installs them: there a missing tool is a failure.
+    if (std::getenv("CI") != nullptr) FAIL() << why;
+    GTEST_SKIP() << why;
+  }
   const fs::path root = fs::temp_directory_path() / "pdem_report_browser";
   const fs::path run = pdem::test::make_report_run(root / "run");
   const fs::path tables = pdem::test::make_report_run(root / "run_tables_only");

@@ -72,6 +72,25 @@ TEST(SceneRun, RollDropBalancesAndWritesEveryOutput) {
   EXPECT_NEAR(class_kg, b["inserted_kg"].get<double>(), 1e-6);
   EXPECT_NEAR(fraction, 1.0, 1e-6);
 
+  // The physics as the case gave it (roll_drop.toml: JKR, pellet on steel).
+  ASSERT_TRUE(run.contains("contact"));
+  EXPECT_EQ(run["contact"]["model"], "hertz_mindlin_jkr");
+  bool pellet_steel = false;
+  for (const auto& in : run["contact"]["interactions"])
+    if (in["pair"][0] == "pellet" && in["pair"][1] == "steel") {
+      pellet_steel = true;
+      EXPECT_GT(in["restitution"].get<double>(), 0.0);
+    }
+  EXPECT_TRUE(pellet_steel);
+  // performance.csv: cumulative, its last row is the whole run of run.json.
+  const auto perf = read_csv(out / "performance.csv");
+  ASSERT_GE(perf.size(), 2u);
+  EXPECT_EQ(std::stoll(perf.back().at("steps")), run["steps"].get<long long>());
+  EXPECT_NEAR(std::stod(perf.back().at("particle_steps")), run["particle_steps"].get<double>(),
+              0.5);
+  for (std::size_t k = 1; k < perf.size(); ++k)
+    EXPECT_GE(std::stod(perf[k].at("wall_s")), std::stod(perf[k - 1].at("wall_s")));
+
   // Frames at t = 0, 0.2, ..., 2.0, listed in the series files.
   for (const char* base : {"particles", "walls"}) {
     for (int k = 0; k <= 10; ++k)

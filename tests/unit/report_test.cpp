@@ -173,7 +173,9 @@ TEST(ReportRun, RunPageHasEverySectionAndItsData) {
   EXPECT_NE(h.find("class=\"pdem-snapshot\""), std::string::npos);
   EXPECT_NE(h.find("12 × 8.8"), std::string::npos);  // the sections table
   EXPECT_NE(h.find("Every pellet is accounted for."), std::string::npos);
-  EXPECT_EQ(count(h, "class=\"pdem-roll\""), 38u);  // 19 rolls in two views
+  EXPECT_NE(h.find("hertz_mindlin_jkr, rolling resistance constant_torque"), std::string::npos);
+  EXPECT_NE(h.find("<td>pellet – pellet</td>"), std::string::npos);  // the interactions table
+  EXPECT_EQ(count(h, "class=\"pdem-roll\""), 38u);                   // 19 rolls in two views
   if (r.charts_drawn) {
     EXPECT_NE(h.find("vegaEmbed(el"), std::string::npos);
     EXPECT_EQ(h.find("sourceMappingURL"), std::string::npos);
