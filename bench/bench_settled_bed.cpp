@@ -339,8 +339,9 @@ struct Run {
   double contacts_per_particle = 0.0;  // active pair contacts per particle (coordination / 2)
   std::array<double, pdem::k_phase_count> phase_s{};
   std::uint64_t checksum = 0;
-  bool repeatable = true;         // every repetition ended bit-identical
-  std::vector<double> rep_walls;  // s, every repetition
+  double bytes_per_particle = 0.0;  // engine_bytes / n after the timed steps
+  bool repeatable = true;           // every repetition ended bit-identical
+  std::vector<double> rep_walls;    // s, every repetition
 };
 
 std::uint64_t position_checksum(const pdem::State& s) {
@@ -410,6 +411,7 @@ Run time_once(const Bed& bed, int threads, const Options& o) {
   r.contacts_per_particle = static_cast<double>(active_contacts(s)) / static_cast<double>(r.n);
   r.phase_s = s.phase_seconds;
   r.checksum = position_checksum(s);
+  r.bytes_per_particle = static_cast<double>(pdem::engine_bytes(s)) / static_cast<double>(r.n);
   return r;
 }
 
@@ -506,6 +508,8 @@ int main(int argc, char** argv) {
       for (double w : r.rep_walls) std::printf(" %.3f", w);
       std::printf("; best has cpu/wall %.2f%s; load average %s\n", r.cpu_s / r.wall_s,
                   r.repeatable ? "" : " (NOT bit-identical)", load_average().c_str());
+      std::printf("    memory: %.0f bytes per particle in the engine's arrays, %.2f list entries\n",
+                  r.bytes_per_particle, r.pairs_per_particle);
       std::printf("    phases:");
       double total = 0.0;
       for (double v : r.phase_s) total += v;
@@ -570,6 +574,7 @@ int main(int argc, char** argv) {
                     {"rebuilds", r.rebuilds},
                     {"pairs_per_particle", r.pairs_per_particle},
                     {"contacts_per_particle", r.contacts_per_particle},
+                    {"bytes_per_particle", r.bytes_per_particle},
                     {"phase_seconds", ph},
                     {"rep_wall_s", r.rep_walls},
                     {"repeatable", r.repeatable},

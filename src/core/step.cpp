@@ -57,11 +57,14 @@ void pair_forces_impl(const Model& m, State& s) {
         continue;
       }
       ContactGeometry g;
-      g.n = d / dist;
+      const double inv_dist = 1.0 / dist;
+      g.n = d * inv_dist;
       g.overlap = overlap;
-      // Overlap lens: distance of its plane from i's centre, then its radius squared.
-      const double xl = (dist * dist + ri * ri - rj * rj) / (2.0 * dist);
-      g.area_sq = clamp0(ri * ri - xl * xl);
+      if constexpr (NM == NormalModel::linear_cohesion) {
+        // Overlap lens: distance of its plane from i's centre, then its radius squared.
+        const double xl = (d2 + ri * ri - rj * rj) * (0.5 * inv_dist);
+        g.area_sq = clamp0(ri * ri - xl * xl);
+      }
       g.lever_i = clamp0(ri - 0.5 * overlap);
       g.lever_j = clamp0(rj - 0.5 * overlap);
       g.r_eff = ri * rj / (ri + rj);
@@ -118,7 +121,10 @@ void wall_forces_impl(const Model& m, State& s) {
     std::vector<std::uint32_t> tris;
     std::vector<WallHit> hits;
     std::vector<std::uint8_t> use;
-#pragma omp for schedule(static)
+    // Dynamic: wall contacts cluster (the particles are sorted by cell, so a floor or the rolls'
+    // contacts sit in one part of the array); each particle's sum is its own, so any schedule
+    // gives the same bits.
+#pragma omp for schedule(dynamic, 256)
     for (long i = 0; i < n; ++i) {
       if (p.flags[i] & k_removed) {
         p.force[i] = Vec3{};
@@ -467,6 +473,30 @@ void step(const Model& m, State& s) {
 
 std::size_t particles_in_domain(const State& s) {
   return s.p.size() - s.removed_pending;
+}
+
+namespace {
+template <class T>
+std::size_t bytes_of(const std::vector<T>& v) {
+  return v.capacity() * sizeof(T);
+}
+}  // namespace
+
+std::size_t engine_bytes(const State& s) {
+  std::size_t b = 0;
+#define PDEM_BYTES(type, name, comment) b += bytes_of(s.p.name);
+  PDEM_PARTICLE_FIELDS(PDEM_BYTES)
+#undef PDEM_BYTES
+  const PairList& pl = s.pairs;
+  b += bytes_of(pl.begin) + bytes_of(pl.j) + bytes_of(pl.history) + bytes_of(pl.result) +
+       bytes_of(pl.rev_begin) + bytes_of(pl.rev_pair);
+  b += bytes_of(s.walls.begin) + bytes_of(s.walls.elem) + bytes_of(s.walls.history);
+  b += bytes_of(s.grid.first) + bytes_of(s.grid.last) + bytes_of(s.grid.occupied);
+  b += bytes_of(s.index_of_id) + bytes_of(s.scratch_order) + bytes_of(s.scratch_sort) +
+       bytes_of(s.scratch_spheres) + bytes_of(s.skin_half) + bytes_of(s.scratch_skin);
+  for (const auto& row : s.scratch_rows) b += bytes_of(row);
+  for (const auto& mv : s.mesh_vertices) b += bytes_of(mv);
+  return b;
 }
 
 double kinetic_energy(const State& s) {

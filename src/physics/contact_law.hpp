@@ -157,17 +157,17 @@ PDEM_HD inline ContactResult contact_law(const ContactGeometry& g, const PairPar
     // reverse a spin within one step (the static limit of a constant torque).
     const double tq = p.mu_r * np.load;
     const Vec3 wi = g.omega_i - (g.inertia_j > 0.0 ? Vec3{} : g.omega_j);
-    const double wi_len = norm(wi);
-    if (wi_len > 0.0) {
-      const double ti = std::fmin(tq * g.lever_i, g.inertia_i * wi_len / dt);
-      res.torque_i -= wi * (ti / wi_len);
-    }
+    // tau = -min(T, I |w| / dt) w / |w| = -min(T / |w|, I / dt) w: one division, no branch
+    // on which limit holds.
+    const double inv_dt = 1.0 / dt;
+    const double wi2 = norm2(wi);
+    if (wi2 > 0.0)
+      res.torque_i -= wi * std::fmin(tq * g.lever_i / std::sqrt(wi2), g.inertia_i * inv_dt);
     if (g.inertia_j > 0.0) {
-      const double wj_len = norm(g.omega_j);
-      if (wj_len > 0.0) {
-        const double tj = std::fmin(tq * g.lever_j, g.inertia_j * wj_len / dt);
-        res.torque_j -= g.omega_j * (tj / wj_len);
-      }
+      const double wj2 = norm2(g.omega_j);
+      if (wj2 > 0.0)
+        res.torque_j -=
+            g.omega_j * std::fmin(tq * g.lever_j / std::sqrt(wj2), g.inertia_j * inv_dt);
     }
   } else if constexpr (RM == RollingModel::rvd) {
     // Relative-velocity-dependent variant (Ai et al. 2011, type A): the torque opposes the
