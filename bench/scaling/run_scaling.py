@@ -1,0 +1,121 @@
+#!/usr/bin/env python3
+"""Cost per step against the number of particles, at 1 and 2 threads (bench/RESULTS.md).
+
+Two scans:
+  bed     bench_settled_bed over N (default 1e4 .. 4e5): a settled bed of the plant distribution in
+          a steel box, the same depth for every N, JKR + constant-torque rolling; best of R
+          repetitions; also the engine's bytes per particle.
+  screen  the base screen as one periodic slice (cases/base_slice300.toml, the width set here)
+          filling from empty: performance.csv gives the wall time of every 0.5 s bin with its mean
+          particle count, so one run scans N from a few hundred to its final count.
+
+    python3 bench/scaling/run_scaling.py                      # both scans, defaults below
+    python3 bench/scaling/run_scaling.py --bed-n 10000,40000 --screen-width 0.3 --screen-time 4
+Standard library only. Prints one markdown table per scan and writes them (and the raw JSON)
+to the work folder (default bench/scaling/work/).
+"""
+import argparse
+import csv
+import json
+import os
+import subprocess
+import sys
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+
+def log(msg):
+    print(f"[{time.strftime('%H:%M:%S')}] {msg}", flush=True)
+
+
+def bed_scan(args, work):
+    exe = os.path.join(args.build, "bench", "bench_settled_bed")
+    if not os.path.exists(exe):
+        sys.exit(f"{exe} not found: cmake --build {args.build} --target bench_settled_bed")
+    out_json = os.path.join(work, "bed.json")
+    cmd = [exe, "--n", args.bed_n, "--threads", args.threads, "--steps", str(args.bed_steps),
+           "--reps", str(args.bed_reps), "--settle-time", str(args.bed_settle),
+           "--json", out_json]
+    log("bed: " + " ".join(cmd))
+    with open(os.path.join(work, "bed.log"), "w") as f:
+        subprocess.run(cmd, check=True, stdout=f, stderr=subprocess.STDOUT)
+    runs = json.load(open(out_json))["runs"]
+    base = {}
+    rows = ["| N | threads | particle-steps/s | µs / particle-step | vs smallest N | "
+            "bytes / particle | list entries / particle | cpu/wall |",
+            "|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for r in runs:
+        t = r["threads"]
+        base.setdefault(t, r["us_per_particle_step"])
+        rows.append(f"| {r['n']} | {t} | {r['particle_steps_per_s']:.3g} | "
+                    f"{r['us_per_particle_step']:.3f} | {r['us_per_particle_step'] / base[t]:.2f} | "
+                    f"{r.get('bytes_per_particle', 0):.0f} | {r['pairs_per_particle']:.2f} | "
+                    f"{r['cpu_s'] / r['wall_s']:.2f} |")
+    return "\n".join(rows)
+
+
+def screen_scan(args, work):
+    exe = args.pelletdem
+    rows = ["| threads | t (s) | mean particles | particle-steps/s | µs / particle-step | "
+            "rebuilds per step |", "|---:|---:|---:|---:|---:|---:|"]
+    for t in [int(x) for x in args.threads.split(",")]:
+        out = os.path.join(work, f"screen_w{args.screen_width:g}_t{t}")
+        cmd = [exe, "run", os.path.join(ROOT, "cases", "base_slice300.toml"), "--out", out, "-q",
+               "--threads", str(t), "--set", f"screen.slice_width={args.screen_width}",
+               "--set", f"simulation.duration={args.screen_time}",
+               "--set", "output.vtk_interval=0", "--set", "output.streams_interval=0.5"]
+        log("screen: " + " ".join(cmd))
+        with open(out + ".log", "w") as f:
+            subprocess.run(cmd, check=True, stdout=f, stderr=subprocess.STDOUT)
+        perf = list(csv.DictReader(open(os.path.join(out, "performance.csv"))))
+        for a, b in zip(perf, perf[1:]):
+            steps = int(b["steps"]) - int(a["steps"])
+            if steps <= 0:
+                continue
+            wall = float(b["wall_s"]) - float(a["wall_s"])
+            ps = float(b["particle_steps"]) - float(a["particle_steps"])
+            if ps <= 0 or wall <= 0:
+                continue
+            reb = int(b["neighbour_rebuilds"]) - int(a["neighbour_rebuilds"])
+            rows.append(f"| {t} | {float(b['time_s']):.1f} | {ps / steps:.0f} | {ps / wall:.3g} | "
+                        f"{1e6 * wall / ps:.3f} | {reb / steps:.3f} |")
+    return "\n".join(rows)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--build", default=os.path.join(ROOT, "build", "release"))
+    ap.add_argument("--pelletdem", default=None, help="default: BUILD/pelletdem")
+    ap.add_argument("--work", default=os.path.join(ROOT, "bench", "scaling", "work"))
+    ap.add_argument("--threads", default="1,2")
+    ap.add_argument("--scans", default="bed,screen")
+    ap.add_argument("--bed-n", default="10000,20000,50000,100000,200000,400000")
+    ap.add_argument("--bed-steps", type=int, default=100)
+    ap.add_argument("--bed-reps", type=int, default=3)
+    ap.add_argument("--bed-settle", type=float, default=0.3, help="s of settling per N")
+    ap.add_argument("--screen-width", type=float, default=0.9, help="m, slice width")
+    ap.add_argument("--screen-time", type=float, default=8.0, help="s simulated from empty")
+    args = ap.parse_args()
+    args.pelletdem = args.pelletdem or os.path.join(args.build, "pelletdem")
+    os.makedirs(args.work, exist_ok=True)
+    t0 = time.time()
+    parts = []
+    commit = subprocess.run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"],
+                            capture_output=True, text=True).stdout.strip()
+    parts.append(f"commit {commit}, {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, "
+                 f"nproc {os.cpu_count()}, load average {os.getloadavg()[0]:.2f} at start")
+    scans = args.scans.split(",")
+    if "bed" in scans:
+        parts.append("### Settled bed\n\n" + bed_scan(args, work=args.work))
+    if "screen" in scans:
+        parts.append(f"### Screen slice {args.screen_width:g} m wide, filling from empty\n\n" +
+                     screen_scan(args, work=args.work))
+    parts.append(f"load average {os.getloadavg()[0]:.2f} at end; {time.time() - t0:.0f} s in all")
+    text = "\n\n".join(parts) + "\n"
+    open(os.path.join(args.work, "scaling.md"), "w").write(text)
+    print(text)
+
+
+if __name__ == "__main__":
+    main()
