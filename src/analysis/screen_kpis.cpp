@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <fstream>
@@ -226,8 +227,9 @@ nlohmann::json screen_kpis(const std::filesystem::path& dir, std::string* warnin
   // Partition curves: per class, the fraction of what left the screen in the window that went
   // to each stream; the undersize cut from the curve of what did not pass the undersize gaps.
   std::vector<std::string> cols{"undersize", "onsize", "oversize", "spill"};
-  for (std::size_t s = 0; s < f.streams.size(); ++s)
-    if (f.kinds[s] == "onsize") cols.push_back(f.streams[s]);
+  for (std::size_t s = 0; s < f.streams.size(); ++s)  // each on-size chute by name, once
+    if (f.kinds[s] == "onsize" && std::find(cols.begin(), cols.end(), f.streams[s]) == cols.end())
+      cols.push_back(f.streams[s]);
   std::vector<double> d, coarse_u, coarse_o;
   std::string csv = "class,diameter_mm,category,feed_mass_fraction";
   for (const auto& c : cols) csv += ",to_" + c;
@@ -266,6 +268,16 @@ nlohmann::json screen_kpis(const std::filesystem::path& dir, std::string* warnin
                d75 = cut_size(d, coarse_u, 0.75);
   const double ep = 0.5 * (d75 - d25);
   const double o50 = cut_size(d, coarse_o, 0.5);
+  // Corrected cut: the passing curve over its value for the finest class. On a deck too short
+  // (or a bed too cohesive) for all the fines to pass, the passing never reaches one half and
+  // d50 does not exist; d50c is then where a pellet passes half as often as the finest do.
+  double d50c = std::numeric_limits<double>::quiet_NaN();
+  if (!coarse_u.empty() && coarse_u.front() < 1.0) {
+    std::vector<double> corrected;
+    for (double c : coarse_u) corrected.push_back((1.0 - c) / (1.0 - coarse_u.front()));
+    for (double& c : corrected) c = 1.0 - c;
+    d50c = cut_size(d, corrected, 0.5);
+  }
   for (auto& row : rows)
     csv += row + fmt::format(",{},{}\n", std::isfinite(d50) ? fmt::format("{:.6g}", d50) : "",
                              std::isfinite(ep) ? fmt::format("{:.6g}", ep) : "");
@@ -274,6 +286,7 @@ nlohmann::json screen_kpis(const std::filesystem::path& dir, std::string* warnin
                     {"undersize_d75_mm", finite_or_null(d75)},
                     {"undersize_ep_mm", finite_or_null(ep)},
                     {"undersize_imperfection", finite_or_null(ep / d50)},
+                    {"undersize_d50c_mm", finite_or_null(d50c)},
                     {"oversize_d50_mm", finite_or_null(o50)}};
   write_atomic(dir / "partition.csv", csv);
   write_atomic(dir / "kpis.json", j.dump(2) + "\n");

@@ -1,8 +1,8 @@
 // Whole roller-screen runs through the CLI on a short screen slice: exact mass balance, the
 // streams adding up to the feed, the extreme screens, and the source's finding that a wider
 // undersize gap raises the undersize return rate and FRE and lowers PSE.
-#include <gtest/gtest.h>
 #include <fmt/format.h>
+#include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -56,9 +56,9 @@ Result run_screen(const std::string& name, const std::string& text) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   std::ofstream(dir / "case.toml") << text;
-  const std::string cmd = fmt::format("{} run {} --out {} --threads 1 -q > {} 2>&1", PDEM_EXE,
-                                      (dir / "case.toml").string(), (dir / "out").string(),
-                                      (dir / "log.txt").string());
+  const std::string cmd =
+      fmt::format("{} run {} --out {} --threads 1 -q > {} 2>&1", PDEM_EXE,
+                  (dir / "case.toml").string(), (dir / "out").string(), (dir / "log.txt").string());
   EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
   Result r;
   std::ifstream(dir / "out" / "run.json") >> r.run;
@@ -115,11 +115,14 @@ TEST(ScreenChecks, WiderUndersizeGapRaisesFreAndReturnLowersPse) {
   const auto& n = narrow.kpis["screen"];
   const auto& w = wide.kpis["screen"];
   EXPECT_GT(w["undersize_return_rate"].get<double>(), n["undersize_return_rate"].get<double>());
-  EXPECT_GT(w["fines_removal_efficiency"].get<double>(), n["fines_removal_efficiency"].get<double>());
+  EXPECT_GT(w["fines_removal_efficiency"].get<double>(),
+            n["fines_removal_efficiency"].get<double>());
   EXPECT_LT(w["product_screening_efficiency"].get<double>(),
             n["product_screening_efficiency"].get<double>());
-  const double d50n = narrow.kpis["partition"]["undersize_d50_mm"].get<double>();
-  const double d50w = wide.kpis["partition"]["undersize_d50_mm"].get<double>();
+  // On this short deck the fines do not all pass (the passing curve stays below one half), so
+  // the cut is the corrected one: half the finest class's passing.
+  const double d50n = narrow.kpis["partition"]["undersize_d50c_mm"].get<double>();
+  const double d50w = wide.kpis["partition"]["undersize_d50c_mm"].get<double>();
   EXPECT_GT(d50w, d50n) << "the undersize cut moves with the gap";
   EXPECT_GT(d50n, 6.0);
   EXPECT_LT(d50w, 11.0);
