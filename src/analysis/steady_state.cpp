@@ -17,7 +17,11 @@ SteadyWindow mser(const std::vector<double>& series, std::size_t batch) {
   }
   double best = std::numeric_limits<double>::infinity();
   std::size_t best_d = 0;
-  for (std::size_t d = 0; d + 2 <= m; ++d) {  // keep at least two batches
+  // Truncations over the first half only (White 1997): near the end a few batches that happen to
+  // agree give a tiny statistic, which made a stationary series look unsettled (base_slice300:
+  // flat from 18 s, minimum at the last two batches).
+  const std::size_t last = m / 2;
+  for (std::size_t d = 0; d <= last; ++d) {
     double mean = 0.0;
     for (std::size_t k = d; k < m; ++k) mean += b[k];
     const double n = static_cast<double>(m - d);
@@ -28,7 +32,7 @@ SteadyWindow mser(const std::vector<double>& series, std::size_t batch) {
     if (stat < best) best = stat, best_d = d;
   }
   w.first = best_d * batch;
-  w.steady = best_d <= m / 2;
+  w.steady = best_d < last;  // a minimum on the boundary: still falling, never settled
   w.mser = best;
   return w;
 }

@@ -14,7 +14,7 @@ struct SteadyWindow {
 
 // MSER-m (White 1997; m = 5 batches the samples first): the truncation that minimises the
 // squared standard error of the mean of what remains, var / (n - d)^2, over the first half.
-// A minimum in the second half means the series never settled.
+// A minimum at the half (the statistic still falling there) means the series never settled.
 SteadyWindow mser(const std::vector<double>& series, std::size_t batch = 5);
 
 // Half-width of the 95 % confidence interval of the mean of these batch values

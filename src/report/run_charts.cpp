@@ -283,6 +283,14 @@ json partition_chart(const fs::path& dir, const json& run, const json& kpis) {
                num(p.value("undersize_imperfection", json()), 3) + "; oversize d50 " +
                num(p.value("oversize_d50_mm", json()), 3) + " mm";
   }
+  if (!p.value("undersize_d50_mm", json()).is_number()) {
+    const json d50c = p.value("undersize_d50c_mm", json());
+    subtitle = "no undersize cut: the passing to undersize stays below one half" +
+               (d50c.is_number() ? "; corrected cut d50c " + num(d50c, 3) +
+                                       " mm (half the finest class's passing)"
+                                 : std::string()) +
+               "; oversize d50 " + num(p.value("oversize_d50_mm", json()), 3) + " mm";
+  }
   layers.push_back(
       {{"data", {{"values", values}}},
        {"mark", {{"type", "line"}, {"point", true}, {"strokeWidth", 2}}},

@@ -91,6 +91,10 @@ TEST(ScreenKpis, IndicesOfAKnownScreen) {
   const double t = (0.5 - 0.1) / (0.95 - 0.1);
   EXPECT_NEAR(k["partition"]["undersize_d50_mm"].get<double>(),
               std::exp(std::log(6.0) + t * (std::log(12.0) - std::log(6.0))), 1e-9);
+  // Corrected cut: passing over the finest class's (0.9): 1, 0.05/0.9, 0; half at
+  const double tc = 0.5 / (1.0 - 0.05 / 0.9);
+  EXPECT_NEAR(k["partition"]["undersize_d50c_mm"].get<double>(),
+              std::exp(std::log(6.0) + tc * (std::log(12.0) - std::log(6.0))), 1e-9);
   EXPECT_TRUE(fs::exists(dir / "partition.csv"));
 }
 
@@ -129,3 +133,23 @@ TEST(ScreenKpis, DriftingSeriesIsNotSteady) {
 }
 
 }  // namespace
+
+// A flow that settles and then fluctuates, whose last two batches happen to agree: the smallest
+// MSER statistic over every truncation lies there, so a search past the first half judged this
+// stationary series unsettled (a 60 s base_slice300 run, flat from 18 s, did exactly that).
+TEST(ScreenKpis, StationaryNoiseAfterTheTransientIsSteady) {
+  std::vector<double> flow;
+  for (int k = 0; k < 120; ++k) {
+    if (k < 30) {
+      flow.push_back(130.0 * k / 30.0);  // the screen filling
+    } else if (k >= 110) {
+      flow.push_back(130.0);  // two batches that agree exactly
+    } else {
+      flow.push_back(130.0 + 6.0 * std::sin(1.7 * k) + 3.0 * std::cos(0.9 * k));
+    }
+  }
+  const auto w = pdem::mser(flow);
+  EXPECT_TRUE(w.steady);
+  EXPECT_GE(w.first, 25u);
+  EXPECT_LE(w.first, 40u);
+}
