@@ -1,35 +1,28 @@
 // `pelletdem compare`: run folders side by side with the differences to the first, flagged where
 // beyond the combined 95 % intervals; cases run once and then taken from their finished folders.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "support/cli.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("pdem_compare_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
+  return pdem::test::fresh_dir("pdem_compare_" + name);
 }
 
 std::string read(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
+  return pdem::test::read_text(p);
 }
 
 int run(const std::string& args, const fs::path& log) {
-  const std::string cmd = std::string(PDEM_EXE) + " " + args + " > " + log.string() + " 2>&1";
-  const int rc = std::system(cmd.c_str());
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  return pdem::test::run_logged(std::string(PDEM_EXE) + " " + args, log);
 }
 
 // A finished screen run folder with made-up indices.

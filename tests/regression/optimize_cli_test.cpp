@@ -2,35 +2,28 @@
 // the square root of the density and ignores the restitution): from the fitted models of
 // results.csv, and by direct simulation.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "support/cli.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("pdem_optimize_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
+  return pdem::test::fresh_dir("pdem_optimize_" + name);
 }
 
 std::string read(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
+  return pdem::test::read_text(p);
 }
 
 int run(const std::string& args, const fs::path& log) {
-  const std::string cmd = std::string(PDEM_EXE) + " " + args + " > " + log.string() + " 2>&1";
-  const int rc = std::system(cmd.c_str());
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  return pdem::test::run_logged(std::string(PDEM_EXE) + " " + args, log);
 }
 
 fs::path write_study(const fs::path& dir) {

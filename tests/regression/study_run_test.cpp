@@ -2,7 +2,6 @@
 // steps): every run in its own folder, results.csv, resuming (a half-finished folder is redone, a
 // finished one kept), --only and collect, --analyze, and the same study over two MPI ranks.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <cmath>
 #include <filesystem>
@@ -13,29 +12,22 @@
 
 #include "io/csv_table.hpp"
 #include "study/cluster.hpp"
+#include "support/cli.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("pdem_study_run_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
+  return pdem::test::fresh_dir("pdem_study_run_" + name);
 }
 
 std::string read(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
+  return pdem::test::read_text(p);
 }
 
 int run(const std::string& cmd, const fs::path& log) {
-  const std::string full = cmd + " > " + log.string() + " 2>&1";
-  const int rc = std::system(full.c_str());
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  return pdem::test::run_logged(cmd, log);
 }
 
 // A 2^2 on density and restitution with a centre point: 5 runs of 0.1 ms (1000 steps).
