@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "analysis/steady_state.hpp"
+#include "io/atomic_file.hpp"
 #include "io/csv_table.hpp"
 
 namespace pdem {
@@ -28,16 +29,6 @@ struct Flows {
   double bin = 0.5;                                  // s
   std::vector<std::vector<std::vector<double>>> kg;  // [stream][class][bin]
 };
-
-void write_atomic(const std::filesystem::path& path, const std::string& text) {
-  const auto tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write " + tmp);
-    out << text;
-  }
-  std::filesystem::rename(tmp, path);
-}
 
 // Sum of kg over the streams of one kind (or one sink), classes of one category (or all: -1),
 // bins [b0, b1).
@@ -188,7 +179,7 @@ nlohmann::json screen_kpis(const std::filesystem::path& dir, std::string* warnin
   if (f.nbin == 0 || b0 >= f.nbin) {
     if (warning) *warning = "the run is too short for any stream statistics";
     j["window"]["steady"] = false;
-    write_atomic(dir / "kpis.json", j.dump(2) + "\n");
+    write_file_atomic(dir / "kpis.json", j.dump(2) + "\n");
     return j;
   }
   const auto k = indices(f, b0, f.nbin, scale, feed_tph, feed_frac);
@@ -288,8 +279,8 @@ nlohmann::json screen_kpis(const std::filesystem::path& dir, std::string* warnin
                     {"undersize_imperfection", finite_or_null(ep / d50)},
                     {"undersize_d50c_mm", finite_or_null(d50c)},
                     {"oversize_d50_mm", finite_or_null(o50)}};
-  write_atomic(dir / "partition.csv", csv);
-  write_atomic(dir / "kpis.json", j.dump(2) + "\n");
+  write_file_atomic(dir / "partition.csv", csv);
+  write_file_atomic(dir / "kpis.json", j.dump(2) + "\n");
   if (warning && !j["window"]["steady"].get<bool>())
     *warning = "the screen did not reach steady state (" +
                j["window"]["method"].get<std::string>() +

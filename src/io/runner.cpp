@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/step.hpp"
+#include "io/atomic_file.hpp"
 #include "io/particle_csv.hpp"
 #include "io/vtk_writer.hpp"
 #include "pelletdem/version.hpp"
@@ -23,17 +24,6 @@ namespace {
 volatile std::sig_atomic_t g_stop = 0;
 extern "C" void on_signal(int) {
   g_stop = 1;
-}
-
-// Write through a temporary and rename, so a reader never sees half a file.
-void write_atomic(const std::filesystem::path& path, const std::string& text) {
-  const auto tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write " + tmp);
-    out << text;
-  }
-  std::filesystem::rename(tmp, path);
 }
 
 std::string format_duration(double s) {
@@ -234,7 +224,7 @@ RunSummary run_case(const Case& c, const RunOptions& opt) {
   initialize(m, s);
 
   RunSummary r;
-  write_atomic(out / "run.json", run_json(c, s, r, threads, "running").dump(2) + "\n");
+  write_file_atomic(out / "run.json", run_json(c, s, r, threads, "running").dump(2) + "\n");
   std::unique_ptr<ParticleCsv> csv;
   if (!m.output.particles_csv.empty())
     csv = std::make_unique<ParticleCsv>((out / m.output.particles_csv).string());
@@ -281,10 +271,10 @@ RunSummary run_case(const Case& c, const RunOptions& opt) {
   maybe_vtk();
   double next_streams = m.output.streams_interval;
   auto write_tables = [&] {
-    if (!m.factories.empty()) write_atomic(out / "classes.csv", classes_csv(m, s));
+    if (!m.factories.empty()) write_file_atomic(out / "classes.csv", classes_csv(m, s));
     if (!m.sinks.empty()) {
-      write_atomic(out / m.output.streams_csv, streams_csv(m, s));
-      write_atomic(out / "collected.csv", collected_csv(m, s));
+      write_file_atomic(out / m.output.streams_csv, streams_csv(m, s));
+      write_file_atomic(out / "collected.csv", collected_csv(m, s));
     }
   };
 
@@ -302,7 +292,7 @@ RunSummary run_case(const Case& c, const RunOptions& opt) {
         "{:.6g},{:.6f},{},{},{:.0f},{},{}\n", s.time,
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
         particles_in_domain(s), r.steps, r.particle_steps, s.rebuilds, s.pairs.j.size());
-    write_atomic(out / "performance.csv", perf);
+    write_file_atomic(out / "performance.csv", perf);
   };
   perf_row();
   auto last_report = t0;
@@ -338,7 +328,7 @@ RunSummary run_case(const Case& c, const RunOptions& opt) {
   perf_row();  // the end, unless a bin just ended there
   std::signal(SIGINT, old_int);
   std::signal(SIGTERM, old_term);
-  write_atomic(
+  write_file_atomic(
       out / "run.json",
       run_json(c, s, r, threads, r.interrupted ? "interrupted" : "complete").dump(2) + "\n");
   return r;

@@ -114,16 +114,6 @@ std::optional<nlohmann::json> read_json(const fs::path& path) {
   }
 }
 
-void write_text_atomic(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    if (!out) throw std::runtime_error("cannot write " + tmp.string());
-  }
-  fs::rename(tmp, path);
-}
-
 namespace {
 
 // The library as it may sit inside a <script> element: no source-map comment (nothing to

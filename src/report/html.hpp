@@ -83,8 +83,6 @@ std::optional<nlohmann::ordered_json> read_ordered_json(const std::filesystem::p
 // Common Vega-Lite settings (schema, font, sizes) merged into a spec.
 nlohmann::json vl(nlohmann::json spec);
 
-// Writes `text` to `path` through `path`.tmp and a rename.
-void write_text_atomic(const std::filesystem::path& path, const std::string& text);
 // The whole file, or nothing when it cannot be read.
 std::optional<std::string> read_text(const std::filesystem::path& path);
 // The parsed JSON file, or nothing when it is missing; throws naming the file when it is not

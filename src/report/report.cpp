@@ -4,6 +4,7 @@
 
 #include <stdexcept>
 
+#include "io/atomic_file.hpp"
 #include "report/html.hpp"
 #include "report/pages.hpp"
 
@@ -39,7 +40,7 @@ ReportResult write_report(const fs::path& dir) {
   const JsLibraries js = page->charts() ? find_js_libraries() : JsLibraries{};
   r.charts = page->charts();
   r.charts_drawn = r.charts > 0 && js.ok();
-  write_text_atomic(r.file, page->finish(js));
+  write_file_atomic(r.file, page->finish(js));
   return r;
 }
 
