@@ -34,6 +34,11 @@ if(PDEM_WITH_MPI AND NOT MPI_C_FOUND)
 endif()
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+# Floating point: no FMA contraction, so that a vectorised loop and its scalar twin give the same
+# bits on every CPU (core/pair_block.hpp); no errno from sqrt and no trapping arithmetic, which
+# lets the compiler vectorise loops that select between two computed values. Neither changes a
+# result: pelletdem never reads errno nor enables floating-point traps.
+add_compile_options(-ffp-contract=off -fno-math-errno -fno-trapping-math)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   # GCC 12 reports false -Wrestrict overlaps inside std::string concatenation at -O3 (GCC bug
   # 105329, fixed in 13); the code it points at is libstdc++'s own.

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/neighbour.hpp"
+#include "core/pair_forces.hpp"
 #include "core/wall_contacts.hpp"
 #include "physics/contact_law.hpp"
 #include "scene/size_distribution.hpp"
@@ -25,67 +26,6 @@ struct PhaseTimer {
 
 inline double clamp0(double v) {
   return v > 0.0 ? v : 0.0;
-}
-
-template <NormalModel NM, RollingModel RM>
-void pair_forces_impl(const Model& m, State& s) {
-  const Particles& p = s.p;
-  PairList& pl = s.pairs;
-  const long n = static_cast<long>(p.size());
-  const double dt = m.dt, hdt = 0.5 * m.dt;
-  const bool per = m.any_periodic();
-#pragma omp parallel for schedule(dynamic, 512) if (n > k_parallel_min)
-  for (long i = 0; i < n; ++i) {
-    const Vec3 xi = p.pos[i];
-    const double ri = p.radius[i];
-    for (std::uint32_t k = pl.begin[i]; k < pl.begin[i + 1]; ++k) {
-      const std::uint32_t j = pl.j[k];
-      Vec3 d = xi - p.pos[j];
-      if (per) d = m.min_image(d);
-      const double rj = p.radius[j];
-      ContactHistory& h = pl.history[k];
-      // Apart (by more than rounding) and without memory: nothing to do. A pair without memory
-      // has a zero history and a zero result already (every path that clears flags zeroes both).
-      const double d2 = norm2(d), reach = ri + rj;
-      if (h.flags == 0 && d2 > reach * reach * (1.0 + 1e-14)) continue;
-      const double dist = std::sqrt(d2);
-      const double overlap = reach - dist;
-      if ((overlap < 0.0 && !(NM == NormalModel::jkr && h.active())) ||
-          ((p.flags[i] | p.flags[j]) & k_removed)) {
-        h = ContactHistory{};
-        pl.result[k] = ContactResult{};
-        continue;
-      }
-      ContactGeometry g;
-      const double inv_dist = 1.0 / dist;
-      g.n = d * inv_dist;
-      g.overlap = overlap;
-      if constexpr (NM == NormalModel::linear_cohesion) {
-        // Overlap lens: distance of its plane from i's centre, then its radius squared.
-        const double xl = (d2 + ri * ri - rj * rj) * (0.5 * inv_dist);
-        g.area_sq = clamp0(ri * ri - xl * xl);
-      }
-      g.lever_i = clamp0(ri - 0.5 * overlap);
-      g.lever_j = clamp0(rj - 0.5 * overlap);
-      g.r_eff = ri * rj / (ri + rj);
-      // A kinematic particle (inv_mass 0) does not yield, like a wall: 1/m* = 1/m_i + 1/m_j
-      // with 1/m = 0 for it (the mass mean only when both are kinematic; no force moves them).
-      const double inv_m = p.inv_mass[i] + p.inv_mass[j];
-      g.m_eff = inv_m > 0.0 ? 1.0 / inv_m : p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
-      g.inertia_i = p.inertia[i];
-      g.inertia_j = p.inertia[j];
-      g.omega_i = p.omega[i];
-      g.omega_j = p.omega[j];
-      g.v_contact = (p.vel[i] - cross(p.omega[i], g.n) * g.lever_i) -
-                    (p.vel[j] + cross(p.omega[j], g.n) * g.lever_j);
-      const Vec3 vi = p.vel[i] + p.force[i] * (hdt * p.inv_mass[i]);
-      const Vec3 vj = p.vel[j] + p.force[j] * (hdt * p.inv_mass[j]);
-      const Vec3 wi = p.omega[i] + p.torque[i] * (hdt * p.inv_inertia[i]);
-      const Vec3 wj = p.omega[j] + p.torque[j] * (hdt * p.inv_inertia[j]);
-      g.v_damp = (vi - cross(wi, g.n) * g.lever_i) - (vj + cross(wj, g.n) * g.lever_j);
-      pl.result[k] = contact_law<NM, RM>(g, m.pair(p.material[i], p.material[j]), h, dt);
-    }
-  }
 }
 
 // The wall hit of a non-mesh element, with the material and friction flag of its wall.
@@ -198,43 +138,36 @@ void wall_forces_impl(const Model& m, State& s) {
   }
 }
 
-template <NormalModel NM, RollingModel RM>
-void forces_impl(const Model& m, State& s) {
-  {
-    PhaseTimer pt(s, k_pair_forces);
-    pair_forces_impl<NM, RM>(m, s);
-  }
-  {
-    PhaseTimer pt(s, k_wall_forces);
-    wall_forces_impl<NM, RM>(m, s);
-  }
-}
-
 template <NormalModel NM>
-void forces_rolling(const Model& m, State& s) {
+void wall_forces_rolling(const Model& m, State& s) {
   switch (m.rolling) {
     case RollingModel::none:
-      return forces_impl<NM, RollingModel::none>(m, s);
+      return wall_forces_impl<NM, RollingModel::none>(m, s);
     case RollingModel::constant_torque:
-      return forces_impl<NM, RollingModel::constant_torque>(m, s);
+      return wall_forces_impl<NM, RollingModel::constant_torque>(m, s);
     case RollingModel::rvd:
-      return forces_impl<NM, RollingModel::rvd>(m, s);
+      return wall_forces_impl<NM, RollingModel::rvd>(m, s);
     case RollingModel::epsd:
-      return forces_impl<NM, RollingModel::epsd>(m, s);
+      return wall_forces_impl<NM, RollingModel::epsd>(m, s);
   }
 }
 
 // Pair and wall forces with the law combination chosen once, outside the loops.
 void compute_contacts(const Model& m, State& s) {
+  {
+    PhaseTimer pt(s, k_pair_forces);
+    pair_forces(m, s);
+  }
+  PhaseTimer pt(s, k_wall_forces);
   switch (m.normal) {
     case NormalModel::hertz_mindlin:
-      return forces_rolling<NormalModel::hertz_mindlin>(m, s);
+      return wall_forces_rolling<NormalModel::hertz_mindlin>(m, s);
     case NormalModel::jkr:
-      return forces_rolling<NormalModel::jkr>(m, s);
+      return wall_forces_rolling<NormalModel::jkr>(m, s);
     case NormalModel::hysteretic_spring:
-      return forces_rolling<NormalModel::hysteretic_spring>(m, s);
+      return wall_forces_rolling<NormalModel::hysteretic_spring>(m, s);
     case NormalModel::linear_cohesion:
-      return forces_rolling<NormalModel::linear_cohesion>(m, s);
+      return wall_forces_rolling<NormalModel::linear_cohesion>(m, s);
   }
 }
 

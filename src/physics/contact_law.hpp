@@ -10,6 +10,15 @@
 
 namespace pdem {
 
+// The smaller and the larger of two numbers as one compare-and-select each (std::fmin is a library
+// call with NaN rules the law does not need; these vectorise, see core/pair_block.hpp).
+PDEM_HD inline double lesser(double a, double b) {
+  return b < a ? b : a;
+}
+PDEM_HD inline double greater(double a, double b) {
+  return b > a ? b : a;
+}
+
 // Result of the normal sub-model, before damping.
 struct NormalPart {
   bool active = false;  // contact exists (force to apply)
@@ -73,7 +82,7 @@ PDEM_HD inline NormalPart normal_part(const ContactGeometry& g, const PairParams
       const double k2 = k1 / (p.restitution * p.restitution);
       if (d >= h.delta_max) h.delta_max = d;
       const double d0 = h.delta_max * (1.0 - k1 / k2);
-      out.force = std::fmax(0.0, std::fmin(k1 * d, k2 * (d - d0)));
+      out.force = greater(0.0, lesser(k1 * d, k2 * (d - d0)));
       out.load = out.force;
       out.damped = false;  // dissipation comes from the hysteresis itself
     } else {
@@ -162,12 +171,11 @@ PDEM_HD inline ContactResult contact_law(const ContactGeometry& g, const PairPar
     const double inv_dt = 1.0 / dt;
     const double wi2 = norm2(wi);
     if (wi2 > 0.0)
-      res.torque_i -= wi * std::fmin(tq * g.lever_i / std::sqrt(wi2), g.inertia_i * inv_dt);
+      res.torque_i -= wi * lesser(tq * g.lever_i / std::sqrt(wi2), g.inertia_i * inv_dt);
     if (g.inertia_j > 0.0) {
       const double wj2 = norm2(g.omega_j);
       if (wj2 > 0.0)
-        res.torque_j -=
-            g.omega_j * std::fmin(tq * g.lever_j / std::sqrt(wj2), g.inertia_j * inv_dt);
+        res.torque_j -= g.omega_j * lesser(tq * g.lever_j / std::sqrt(wj2), g.inertia_j * inv_dt);
     }
   } else if constexpr (RM == RollingModel::rvd) {
     // Relative-velocity-dependent variant (Ai et al. 2011, type A): the torque opposes the
@@ -177,7 +185,7 @@ PDEM_HD inline ContactResult contact_law(const ContactGeometry& g, const PairPar
     if (wr_len > 0.0) {
       const double inertia =
           g.inertia_j > 0.0 ? g.inertia_i * g.inertia_j / (g.inertia_i + g.inertia_j) : g.inertia_i;
-      const double t = std::fmin(p.mu_r * np.load * g.r_eff, inertia * wr_len / dt);
+      const double t = lesser(p.mu_r * np.load * g.r_eff, inertia * wr_len / dt);
       const Vec3 tau = wr * (t / wr_len);
       res.torque_i -= tau;
       res.torque_j += tau;

@@ -1,0 +1,142 @@
+// The vectorised pair kernel (core/pair_block.hpp) gives the same bits as the reference, the
+// scalar contact_law() pair by pair, for every normal and rolling model, on a crowd of random
+// contacts: new, running, breaking and removed ones, kinematic particles, JKR pairs with and
+// without cohesion, seeds that need the closed form.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <random>
+
+#include "core/pair_forces.hpp"
+#include "core/step.hpp"
+#include "support/scenario.hpp"
+
+namespace pdem::test {
+namespace {
+
+bool same_bits(double a, double b) {
+  return std::memcmp(&a, &b, sizeof a) == 0;
+}
+bool same_bits(const Vec3& a, const Vec3& b) {
+  return same_bits(a.x, b.x) && same_bits(a.y, b.y) && same_bits(a.z, b.z);
+}
+
+// Counts of what the crowd exercised, so that a kernel that skips work cannot pass unnoticed.
+struct Coverage {
+  int contacts = 0;  // pairs with a non-zero force
+  int pulling = 0;   // normal force negative (JKR pull, or a dashpot pulling)
+  int mismatches = 0;
+};
+
+Coverage compare(NormalModel nm, RollingModel rm, bool periodic, std::uint32_t seed) {
+  Material soft = pellet_material();
+  Material stiff = material_from_shear("grain", 2.4e6, 0.3, 2800.0);
+  soft.yield_strength = 2e5;
+  stiff.yield_strength = 4e5;
+  Model m = make_model({soft, stiff}, Interaction{0.05, 0.3, 0.1, 1.5, 4e4, 0.3, 1.0});
+  // Material 1 with itself: no cohesion (JKR lanes on the Hertz path) and other friction.
+  set_pair(m, 1, 1, Interaction{0.4, 0.5, 0.05, 0.0, 0.0, 0.1, 1.0});
+  m.normal = nm;
+  m.rolling = rm;
+  const double box = 0.05;
+  m.domain_min = Vec3{0, 0, 0};
+  m.domain_max = Vec3{box, box, box};
+  m.periodic = {periodic, false, false};
+  m.dt = 2e-5;
+  m.skin = 1e-3;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  auto vec = [&](double s) {
+    return Vec3{s * (2 * u(rng) - 1), s * (2 * u(rng) - 1), s * (2 * u(rng) - 1)};
+  };
+  State s;
+  // Packed tight so that most neighbours touch; some particles kinematic, some removed.
+  for (int k = 0; k < 600; ++k) {
+    ParticleInit pi;
+    pi.material = static_cast<std::uint16_t>(u(rng) < 0.3 ? 1 : 0);
+    pi.radius = 0.003 + 0.003 * u(rng);
+    pi.pos = Vec3{box * u(rng), box * u(rng), box * u(rng)};
+    pi.vel = vec(0.5);
+    pi.omega = vec(50.0);
+    pi.fixed = u(rng) < 0.05;
+    add_particle(m, s, pi);
+  }
+  for (std::size_t i = 0; i < s.p.size(); ++i) {
+    s.p.force[i] = vec(0.05);
+    s.p.torque[i] = vec(1e-5);
+    if (u(rng) < 0.02) s.p.flags[i] |= k_removed;
+  }
+  // Every pair within reach + 1 mm, with random memories.
+  PairList& pl = s.pairs;
+  const auto n = static_cast<std::uint32_t>(s.p.size());
+  pl.begin.assign(n + 1, 0);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    pl.begin[i] = static_cast<std::uint32_t>(pl.j.size());
+    for (std::uint32_t j = i + 1; j < n; ++j) {
+      const double reach = s.p.radius[i] + s.p.radius[j] + 1e-3;
+      if (norm2(m.min_image(s.p.pos[i] - s.p.pos[j])) > reach * reach) continue;
+      pl.j.push_back(j);
+      ContactHistory h;
+      const double pick = u(rng);
+      if (pick < 0.6) {  // a running contact
+        h.flags = ContactHistory::k_touching;
+        h.shear = u(rng) < 0.2 ? Vec3{} : vec(2e-4);
+        h.roll = vec(1e-5);
+        h.delta_max = nm == NormalModel::hysteretic_spring ? 2e-4 * u(rng) : -2e-5 * u(rng);
+        // A seed near the root of a mid overlap, or none (closed form), or one far off.
+        const double q = u(rng);
+        h.root = q < 0.7 ? static_cast<float>(0.01 + 0.01 * u(rng)) : (q < 0.85 ? 0.0f : 1.0f);
+      }
+      pl.history.push_back(h);
+    }
+  }
+  pl.begin[n] = static_cast<std::uint32_t>(pl.j.size());
+  pl.result.assign(pl.j.size(), ContactResult{});
+  EXPECT_GT(pl.j.size(), 1000u);
+
+  State ref = s;
+  pair_forces(m, ref, PairKernel::scalar);
+  pair_forces(m, s, PairKernel::block);
+  Coverage cov;
+  for (std::size_t k = 0; k < pl.j.size(); ++k) {
+    const ContactResult& a = ref.pairs.result[k];
+    const ContactResult& b = s.pairs.result[k];
+    const ContactHistory& ha = ref.pairs.history[k];
+    const ContactHistory& hb = s.pairs.history[k];
+    const bool result_same = same_bits(a.force_i, b.force_i) && same_bits(a.torque_i, b.torque_i) &&
+                             same_bits(a.torque_j, b.torque_j) &&
+                             same_bits(a.normal_force, b.normal_force);
+    const bool memory_same = same_bits(ha.shear, hb.shear) && same_bits(ha.roll, hb.roll) &&
+                             same_bits(ha.delta_max, hb.delta_max) && ha.flags == hb.flags &&
+                             ha.root == hb.root;
+    if (!(result_same && memory_same) && cov.mismatches++ == 0)
+      ADD_FAILURE() << "pair " << k << ": force x " << a.force_i.x << " (scalar) vs " << b.force_i.x
+                    << " (block), root " << ha.root << " vs " << hb.root;
+    if (norm2(a.force_i) > 0.0) ++cov.contacts;
+    if (a.normal_force < 0.0) ++cov.pulling;
+  }
+  return cov;
+}
+
+TEST(PairBlock, SameBitsAsTheScalarLawForEveryModel) {
+  const NormalModel normals[] = {NormalModel::hertz_mindlin, NormalModel::jkr,
+                                 NormalModel::hysteretic_spring, NormalModel::linear_cohesion};
+  const RollingModel rollings[] = {RollingModel::none, RollingModel::constant_torque,
+                                   RollingModel::rvd, RollingModel::epsd};
+  std::uint32_t seed = 1;
+  for (NormalModel nm : normals)
+    for (RollingModel rm : rollings) {
+      SCOPED_TRACE(testing::Message() << "normal " << k_normal_names[static_cast<int>(nm)]
+                                      << ", rolling " << k_rolling_names[static_cast<int>(rm)]);
+      const Coverage cov = compare(nm, rm, seed % 2 == 0, seed);
+      ++seed;
+      EXPECT_EQ(cov.mismatches, 0);
+      EXPECT_GT(cov.contacts, 300);
+      if (nm == NormalModel::jkr || nm == NormalModel::linear_cohesion) {
+        EXPECT_GT(cov.pulling, 20);
+      }
+    }
+}
+
+}  // namespace
+}  // namespace pdem::test
