@@ -5,6 +5,13 @@
 #include "core/pair_block.hpp"
 #include "physics/contact_law.hpp"
 
+// Wider versions of the block kernel where GCC can target them per function (x86-64 only).
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define PDEM_PAIR_MULTI_ISA 1
+#else
+#define PDEM_PAIR_MULTI_ISA 0
+#endif
+
 namespace pdem {
 namespace {
 
@@ -107,142 +114,116 @@ void pair_forces_scalar(const Model& m, State& s) {
   }
 }
 
-inline void put3(double (&dst)[3][k_block_lanes], int l, const Vec3& v) {
-  dst[0][l] = v.x;
-  dst[1][l] = v.y;
-  dst[2][l] = v.z;
-}
-inline Vec3 get3(const double (&src)[3][k_block_lanes], int l) {
-  return {src[0][l], src[1][l], src[2][l]};
-}
-
-// Pairs in contact gathered into blocks, the law vectorised over each block.
-template <NormalModel NM, RollingModel RM>
-void pair_forces_block(const Model& m, State& s) {
-  const Particles& p = s.p;
-  PairList& pl = s.pairs;
-  const long n = static_cast<long>(p.size());
-  const double dt = m.dt, hdt = 0.5 * m.dt;
-  const bool per = m.any_periodic();
-#pragma omp parallel if (n > k_parallel_min)
-  {
-    PairBlock b;
-    auto flush = [&] {
-      evaluate_pair_block<NM, RM>(b, dt, hdt);
-      for (int l = 0; l < b.count; ++l) {
-        const std::uint32_t k = b.pair[l];
-        ContactResult& r = pl.result[k];
-        r.force_i = get3(b.force, l);
-        r.torque_i = get3(b.torque_i, l);
-        r.torque_j = get3(b.torque_j, l);
-        r.normal_force = b.normal_force[l];
-        ContactHistory& h = pl.history[k];
-        h.shear = get3(b.shear, l);
-        if constexpr (RM == RollingModel::epsd) h.roll = get3(b.roll, l);
-        if constexpr (NM == NormalModel::hysteretic_spring) h.delta_max = b.delta_max[l];
-        if constexpr (NM == NormalModel::jkr) h.root = static_cast<float>(b.root[l]);
-      }
-      b.count = 0;
-    };
-#pragma omp for schedule(dynamic, 512) nowait
-    for (long il = 0; il < n; ++il) {
-      const auto i = static_cast<std::uint32_t>(il);
-      for (std::uint32_t k = pl.begin[i]; k < pl.begin[i + 1]; ++k) {
-        const std::uint32_t j = pl.j[k];
-        ContactHistory& h = pl.history[k];
-        Vec3 d;
-        double d2 = 0.0, dist = 0.0, overlap = 0.0;
-        const PairCase c = classify<NM>(m, p, per, i, j, h, d, d2, dist, overlap);
-        if (c == PairCase::apart) continue;
-        if (c == PairCase::cleared) {
-          h = ContactHistory{};
-          pl.result[k] = ContactResult{};
-          continue;
-        }
-        const int l = b.count;
-        b.pair[l] = k;
-        b.dx[l] = d.x;
-        b.dy[l] = d.y;
-        b.dz[l] = d.z;
-        b.d2[l] = d2;
-        b.dist[l] = dist;
-        b.overlap[l] = overlap;
-        b.ri[l] = p.radius[i];
-        b.rj[l] = p.radius[j];
-        b.mass_i[l] = p.mass[i];
-        b.mass_j[l] = p.mass[j];
-        b.inv_m_i[l] = p.inv_mass[i];
-        b.inv_m_j[l] = p.inv_mass[j];
-        b.in_i[l] = p.inertia[i];
-        b.in_j[l] = p.inertia[j];
-        b.inv_in_i[l] = p.inv_inertia[i];
-        b.inv_in_j[l] = p.inv_inertia[j];
-        put3(b.vi, l, p.vel[i]);
-        put3(b.vj, l, p.vel[j]);
-        put3(b.wi, l, p.omega[i]);
-        put3(b.wj, l, p.omega[j]);
-        put3(b.fi, l, p.force[i]);
-        put3(b.fj, l, p.force[j]);
-        put3(b.ti, l, p.torque[i]);
-        put3(b.tj, l, p.torque[j]);
-        put3(b.shear, l, h.shear);
-        if constexpr (RM == RollingModel::epsd) put3(b.roll, l, h.roll);
-        b.delta_max[l] = h.delta_max;
-        b.root[l] = h.root;
-        const PairParams& pp = m.pair(p.material[i], p.material[j]);
-        b.e_star[l] = pp.e_star;
-        b.g_star[l] = pp.g_star;
-        b.mu_s[l] = pp.mu_s;
-        b.mu_r[l] = pp.mu_r;
-        b.gamma[l] = pp.gamma;
-        b.jkr_c[l] = pp.jkr_c;
-        b.damp_n[l] = pp.damp_n;
-        b.damp_t_n[l] = pp.damp_t_n;
-        b.restitution[l] = pp.restitution;
-        b.yield[l] = pp.yield_strength;
-        b.cohesion[l] = pp.cohesion;
-        b.rolling_damping[l] = pp.rolling_damping;
-        if (++b.count == k_block_lanes) flush();
-      }
-    }
-    if (b.count > 0) flush();
+template <NormalModel NM>
+void scalar_rolling(const Model& m, State& s) {
+  switch (m.rolling) {
+    case RollingModel::none:
+      return pair_forces_scalar<NM, RollingModel::none>(m, s);
+    case RollingModel::constant_torque:
+      return pair_forces_scalar<NM, RollingModel::constant_torque>(m, s);
+    case RollingModel::rvd:
+      return pair_forces_scalar<NM, RollingModel::rvd>(m, s);
+    case RollingModel::epsd:
+      return pair_forces_scalar<NM, RollingModel::epsd>(m, s);
   }
 }
 
-template <NormalModel NM, RollingModel RM>
-void run_kernel(const Model& m, State& s, PairKernel kernel) {
-  if (kernel == PairKernel::scalar)
-    pair_forces_scalar<NM, RM>(m, s);
-  else
-    pair_forces_block<NM, RM>(m, s);
-}
-
-template <NormalModel NM>
-void run_rolling(const Model& m, State& s, PairKernel kernel) {
-  switch (m.rolling) {
-    case RollingModel::none:
-      return run_kernel<NM, RollingModel::none>(m, s, kernel);
-    case RollingModel::constant_torque:
-      return run_kernel<NM, RollingModel::constant_torque>(m, s, kernel);
-    case RollingModel::rvd:
-      return run_kernel<NM, RollingModel::rvd>(m, s, kernel);
-    case RollingModel::epsd:
-      return run_kernel<NM, RollingModel::epsd>(m, s, kernel);
+void pair_forces_scalar_all(const Model& m, State& s) {
+  switch (m.normal) {
+    case NormalModel::hertz_mindlin:
+      return scalar_rolling<NormalModel::hertz_mindlin>(m, s);
+    case NormalModel::jkr:
+      return scalar_rolling<NormalModel::jkr>(m, s);
+    case NormalModel::hysteretic_spring:
+      return scalar_rolling<NormalModel::hysteretic_spring>(m, s);
+    case NormalModel::linear_cohesion:
+      return scalar_rolling<NormalModel::linear_cohesion>(m, s);
   }
 }
 
 }  // namespace
+}  // namespace pdem
+
+// The block kernel once per instruction set. Everything above is compiled for the baseline and
+// inlined into each version; only the kernel's own code gets the wider vectors.
+#define PDEM_PAIR_ISA isa_baseline
+#include "core/pair_block_kernel.inc"
+#undef PDEM_PAIR_ISA
+#if PDEM_PAIR_MULTI_ISA
+#pragma GCC push_options
+#pragma GCC target("arch=x86-64-v3")
+#define PDEM_PAIR_ISA isa_v3
+#include "core/pair_block_kernel.inc"
+#undef PDEM_PAIR_ISA
+#pragma GCC pop_options
+#pragma GCC push_options
+#pragma GCC target("arch=x86-64-v4")
+#define PDEM_PAIR_ISA isa_v4
+#include "core/pair_block_kernel.inc"
+#undef PDEM_PAIR_ISA
+#pragma GCC pop_options
+#endif
+
+namespace pdem {
+
+bool pair_kernel_supported(PairKernel kernel) {
+  switch (kernel) {
+    case PairKernel::block:
+    case PairKernel::scalar:
+    case PairKernel::block_baseline:
+      return true;
+#if PDEM_PAIR_MULTI_ISA
+    case PairKernel::block_x86_64_v3:
+      return __builtin_cpu_supports("x86-64-v3");
+    case PairKernel::block_x86_64_v4:
+      return __builtin_cpu_supports("x86-64-v4");
+#else
+    case PairKernel::block_x86_64_v3:
+    case PairKernel::block_x86_64_v4:
+      return false;
+#endif
+  }
+  return false;
+}
+
+PairKernel best_pair_kernel() {
+  // Decided once: the CPU does not change under a running program.
+  static const PairKernel best =
+      pair_kernel_supported(PairKernel::block_x86_64_v4)   ? PairKernel::block_x86_64_v4
+      : pair_kernel_supported(PairKernel::block_x86_64_v3) ? PairKernel::block_x86_64_v3
+                                                           : PairKernel::block_baseline;
+  return best;
+}
+
+const char* pair_kernel_name(PairKernel kernel) {
+  switch (kernel) {
+    case PairKernel::block:
+      return pair_kernel_name(best_pair_kernel());
+    case PairKernel::scalar:
+      return "scalar";
+    case PairKernel::block_baseline:
+      return "block (baseline)";
+    case PairKernel::block_x86_64_v3:
+      return "block (x86-64-v3)";
+    case PairKernel::block_x86_64_v4:
+      return "block (x86-64-v4)";
+  }
+  return "?";
+}
 
 void pair_forces(const Model& m, State& s, PairKernel kernel) {
-  switch (m.normal) {
-    case NormalModel::hertz_mindlin:
-      return run_rolling<NormalModel::hertz_mindlin>(m, s, kernel);
-    case NormalModel::jkr:
-      return run_rolling<NormalModel::jkr>(m, s, kernel);
-    case NormalModel::hysteretic_spring:
-      return run_rolling<NormalModel::hysteretic_spring>(m, s, kernel);
-    case NormalModel::linear_cohesion:
-      return run_rolling<NormalModel::linear_cohesion>(m, s, kernel);
+  if (kernel == PairKernel::block) kernel = best_pair_kernel();
+  switch (kernel) {
+    case PairKernel::scalar:
+      return pair_forces_scalar_all(m, s);
+#if PDEM_PAIR_MULTI_ISA
+    case PairKernel::block_x86_64_v4:
+      return isa_v4::pair_forces_blocks(m, s);
+    case PairKernel::block_x86_64_v3:
+      return isa_v3::pair_forces_blocks(m, s);
+#endif
+    default:
+      return isa_baseline::pair_forces_blocks(m, s);
   }
 }
 

@@ -12,6 +12,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "core/pair_forces.hpp"
 #include "core/step.hpp"
 #include "io/atomic_file.hpp"
 #include "io/particle_csv.hpp"
@@ -122,6 +123,7 @@ nlohmann::json run_json(const Case& c, const State& s, const RunSummary& r, int 
   j["wall_seconds"] = r.wall_seconds;
   j["particle_steps_per_second"] = r.wall_seconds > 0 ? r.particle_steps / r.wall_seconds : 0.0;
   j["threads"] = threads;
+  j["pair_kernel"] = pair_kernel_name(PairKernel::block);  // which vector width ran the pairs
   j["neighbour_rebuilds"] = s.rebuilds;
   j["skin"] = m.skin;
   j["skin_steps"] = m.skin_steps;

@@ -1,9 +1,11 @@
-// The vectorised pair kernel (core/pair_block.hpp) gives the same bits as the reference, the
-// scalar contact_law() pair by pair, for every normal and rolling model, on a crowd of random
+// The vectorised pair kernels (core/pair_block.hpp), each instruction set this CPU runs, give the
+// same bits as the reference, the scalar contact_law() pair by pair, for every normal and rolling
+// model, on a crowd of random
 // contacts: new, running, breaking and removed ones, kinematic particles, JKR pairs with and
 // without cohesion, seeds that need the closed form.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstring>
 #include <random>
 
@@ -28,7 +30,8 @@ struct Coverage {
   int mismatches = 0;
 };
 
-Coverage compare(NormalModel nm, RollingModel rm, bool periodic, std::uint32_t seed) {
+Coverage compare(NormalModel nm, RollingModel rm, bool periodic, std::uint32_t seed,
+                 PairKernel kernel) {
   Material soft = pellet_material();
   Material stiff = material_from_shear("grain", 2.4e6, 0.3, 2800.0);
   soft.yield_strength = 2e5;
@@ -96,7 +99,7 @@ Coverage compare(NormalModel nm, RollingModel rm, bool periodic, std::uint32_t s
 
   State ref = s;
   pair_forces(m, ref, PairKernel::scalar);
-  pair_forces(m, s, PairKernel::block);
+  pair_forces(m, s, kernel);
   Coverage cov;
   for (std::size_t k = 0; k < pl.j.size(); ++k) {
     const ContactResult& a = ref.pairs.result[k];
@@ -123,19 +126,29 @@ TEST(PairBlock, SameBitsAsTheScalarLawForEveryModel) {
                                  NormalModel::hysteretic_spring, NormalModel::linear_cohesion};
   const RollingModel rollings[] = {RollingModel::none, RollingModel::constant_torque,
                                    RollingModel::rvd, RollingModel::epsd};
-  std::uint32_t seed = 1;
-  for (NormalModel nm : normals)
-    for (RollingModel rm : rollings) {
-      SCOPED_TRACE(testing::Message() << "normal " << k_normal_names[static_cast<int>(nm)]
-                                      << ", rolling " << k_rolling_names[static_cast<int>(rm)]);
-      const Coverage cov = compare(nm, rm, seed % 2 == 0, seed);
-      ++seed;
-      EXPECT_EQ(cov.mismatches, 0);
-      EXPECT_GT(cov.contacts, 300);
-      if (nm == NormalModel::jkr || nm == NormalModel::linear_cohesion) {
-        EXPECT_GT(cov.pulling, 20);
+  int kernels = 0;
+  for (PairKernel kernel :
+       {PairKernel::block_baseline, PairKernel::block_x86_64_v3, PairKernel::block_x86_64_v4}) {
+    if (!pair_kernel_supported(kernel)) continue;
+    ++kernels;
+    std::uint32_t seed = 1;
+    for (NormalModel nm : normals)
+      for (RollingModel rm : rollings) {
+        SCOPED_TRACE(testing::Message() << pair_kernel_name(kernel) << ", normal "
+                                        << k_normal_names[static_cast<int>(nm)] << ", rolling "
+                                        << k_rolling_names[static_cast<int>(rm)]);
+        const Coverage cov = compare(nm, rm, seed % 2 == 0, seed, kernel);
+        ++seed;
+        EXPECT_EQ(cov.mismatches, 0);
+        EXPECT_GT(cov.contacts, 300);
+        if (nm == NormalModel::jkr || nm == NormalModel::linear_cohesion) {
+          EXPECT_GT(cov.pulling, 20);
+        }
       }
-    }
+  }
+  EXPECT_GE(kernels, 1);
+  std::printf("kernels compared with the scalar law: %d; the run uses %s\n", kernels,
+              pair_kernel_name(PairKernel::block));
 }
 
 }  // namespace

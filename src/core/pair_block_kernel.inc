@@ -1,0 +1,405 @@
+// The block kernel and the pair loop that feeds it (core/pair_block.hpp), written once and
+// compiled once per instruction set: core/pair_forces.cpp includes this file inside a namespace
+// named by PDEM_PAIR_ISA, under the matching target (no include guard on purpose). The
+// including file provides classify() and the headers.
+#ifndef PDEM_PAIR_ISA
+#error "define PDEM_PAIR_ISA (the namespace of this instantiation) before including this file"
+#endif
+
+namespace pdem::PDEM_PAIR_ISA {
+
+// Evaluate the block's contacts: every lane is a pair in contact (the caller has already settled
+// the pairs that are apart, breaking or removed, and marked a new JKR contact as touching with its
+// break overlap in delta_max).
+template <NormalModel NM, RollingModel RM>
+void evaluate_pair_block(PairBlock& b, double dt, double hdt) {
+  const int nl = b.count;
+  // Geometry and kinematics (pair_forces' ContactGeometry).
+#pragma omp simd
+  for (int l = 0; l < nl; ++l) {
+    const double inv_dist = 1.0 / b.dist[l];
+    const double nx = b.dx[l] * inv_dist, ny = b.dy[l] * inv_dist, nz = b.dz[l] * inv_dist;
+    b.nx[l] = nx;
+    b.ny[l] = ny;
+    b.nz[l] = nz;
+    const double ov = b.overlap[l];
+    const double li = clamp0(b.ri[l] - 0.5 * ov), lj = clamp0(b.rj[l] - 0.5 * ov);
+    b.lever_i[l] = li;
+    b.lever_j[l] = lj;
+    b.r_eff[l] = b.ri[l] * b.rj[l] / (b.ri[l] + b.rj[l]);
+    const double inv_m = b.inv_m_i[l] + b.inv_m_j[l];
+    const double m_inv = 1.0 / inv_m;  // inf for two kinematic particles, then not used
+    const double m_mean = b.mass_i[l] * b.mass_j[l] / (b.mass_i[l] + b.mass_j[l]);
+    b.m_eff[l] = inv_m > 0.0 ? m_inv : m_mean;
+    if constexpr (NM == NormalModel::linear_cohesion) {
+      const double r_i = b.ri[l], r_j = b.rj[l];
+      const double xl = (b.d2[l] + r_i * r_i - r_j * r_j) * (0.5 * inv_dist);
+      b.load[l] = clamp0(r_i * r_i - xl * xl);  // area_sq until the normal part
+    }
+  }
+  // Normal part: contact radius, elastic/cohesive force, friction load.
+  if constexpr (NM == NormalModel::jkr) {
+    // x = sqrt(a) from x^4 - cR x - R delta = 0 by jkr::root_newton from the last root, lane by
+    // lane; state 0 iterating, 1 converged, 2 closed form needed. Hertz lanes (gamma 0) are done.
+#pragma omp simd
+    for (int l = 0; l < nl; ++l) {
+      const double seeded = b.root[l] > 0.0 ? 0.0 : 2.0;
+      b.state[l] = b.gamma[l] > 0.0 ? seeded : 1.0;
+    }
+    for (int it = 0; it < jkr::k_newton_max; ++it) {
+      double pending = 0.0;
+#pragma omp simd reduction(+ : pending)
+      for (int l = 0; l < nl; ++l) {
+        const double cr = b.jkr_c[l] * b.r_eff[l], rd = b.r_eff[l] * b.overlap[l];
+        const double x = b.root[l];
+        const double x2 = x * x;
+        const double df = 4.0 * x2 * x - cr;
+        const double dx = (x2 * x2 - cr * x - rd) / df;  // not used where df <= 0
+        const double xn = x - dx;
+        // The lane's next state as arithmetic on 0/1 flags (exact; the compiler does not
+        // vectorise the same logic written as nested selects): iterating and df > 0: converged
+        // or not; iterating and df <= 0: closed form; otherwise unchanged.
+        const double s0 = b.state[l];
+        const double ok = df > 0.0 ? 1.0 : 0.0;
+        const double live = s0 == 0.0 ? 1.0 : 0.0;
+        const double conv = std::fabs(dx) <= 1e-5 * xn ? 1.0 : 0.0;
+        b.root[l] = live * ok > 0.0 ? xn : x;
+        const double now = ok * conv + (1.0 - ok) * 2.0;
+        const double st = live * now + (1.0 - live) * s0;
+        b.state[l] = st;
+        pending += st == 0.0 ? 1.0 : 0.0;
+      }
+      if (pending == 0.0) break;
+    }
+    for (int l = 0; l < nl; ++l)
+      if (b.gamma[l] > 0.0 && (b.state[l] != 1.0 || b.root[l] == 0.0))
+        b.root[l] = jkr::root_closed_form(b.jkr_c[l] * b.r_eff[l], b.r_eff[l] * b.overlap[l]);
+#pragma omp simd
+    for (int l = 0; l < nl; ++l) {
+      const double e = b.e_star[l], r = b.r_eff[l];
+      // The stored root is a float, as in the scalar law; the force uses the double.
+      const double x = b.root[l];
+      const double a_jkr = x * x;
+      const double a_hz = std::sqrt(r * b.overlap[l]);
+      const bool coh = b.gamma[l] > 0.0;
+      const double a = coh ? a_jkr : a_hz;
+      const double load = 4.0 * e * a * a * a / (3.0 * r);
+      b.radius[l] = a;
+      b.load[l] = load;
+      // 4 sqrt(pi gamma E*) a^{3/2} = 2 c E* a x; a Hertz lane has c = 0, so no select is needed
+      // (one here keeps the compiler from vectorising the loop).
+      b.fnorm[l] = load - 2.0 * b.jkr_c[l] * e * a * x;
+    }
+  } else {
+#pragma omp simd
+    for (int l = 0; l < nl; ++l) {
+      const double d = b.overlap[l], r = b.r_eff[l];
+      const double a = std::sqrt(r * d);
+      b.radius[l] = a;
+      if constexpr (NM == NormalModel::hysteretic_spring) {
+        const double k1 = 5.0 * r * b.yield[l];
+        const double k2 = k1 / (b.restitution[l] * b.restitution[l]);
+        const double dmax = d >= b.delta_max[l] ? d : b.delta_max[l];
+        b.delta_max[l] = dmax;
+        const double d0 = dmax * (1.0 - k1 / k2);
+        const double f = greater(0.0, lesser(k1 * d, k2 * (d - d0)));
+        b.fnorm[l] = f;
+        b.load[l] = f;
+      } else {
+        const double hertz = 4.0 / 3.0 * b.e_star[l] * a * d;
+        double f = hertz;
+        if constexpr (NM == NormalModel::linear_cohesion)
+          f -= b.cohesion[l] * jkr::k_pi * b.load[l];  // load holds area_sq here
+        b.fnorm[l] = f;
+        b.load[l] = hertz;
+      }
+    }
+  }
+  // Dashpots, tangential spring with Coulomb limit, torques, rolling resistance (contact_law).
+  const double inv_dt = 1.0 / dt;
+#pragma omp simd
+  for (int l = 0; l < nl; ++l) {
+    const double nx = b.nx[l], ny = b.ny[l], nz = b.nz[l];
+    const double li = b.lever_i[l], lj = b.lever_j[l];
+    const double wix = b.wi[0][l], wiy = b.wi[1][l], wiz = b.wi[2][l];
+    const double wjx = b.wj[0][l], wjy = b.wj[1][l], wjz = b.wj[2][l];
+    // v_contact = (v_i - (w_i x n) l_i) - (v_j + (w_j x n) l_j)
+    const double vcx =
+        (b.vi[0][l] - (wiy * nz - wiz * ny) * li) - (b.vj[0][l] + (wjy * nz - wjz * ny) * lj);
+    const double vcy =
+        (b.vi[1][l] - (wiz * nx - wix * nz) * li) - (b.vj[1][l] + (wjz * nx - wjx * nz) * lj);
+    const double vcz =
+        (b.vi[2][l] - (wix * ny - wiy * nx) * li) - (b.vj[2][l] + (wjx * ny - wjy * nx) * lj);
+    // The same from velocities predicted at the force's time (dashpots).
+    const double hmi = hdt * b.inv_m_i[l], hmj = hdt * b.inv_m_j[l];
+    const double hii = hdt * b.inv_in_i[l], hij = hdt * b.inv_in_j[l];
+    const double pvix = b.vi[0][l] + b.fi[0][l] * hmi, pviy = b.vi[1][l] + b.fi[1][l] * hmi,
+                 pviz = b.vi[2][l] + b.fi[2][l] * hmi;
+    const double pvjx = b.vj[0][l] + b.fj[0][l] * hmj, pvjy = b.vj[1][l] + b.fj[1][l] * hmj,
+                 pvjz = b.vj[2][l] + b.fj[2][l] * hmj;
+    const double pwix = wix + b.ti[0][l] * hii, pwiy = wiy + b.ti[1][l] * hii,
+                 pwiz = wiz + b.ti[2][l] * hii;
+    const double pwjx = wjx + b.tj[0][l] * hij, pwjy = wjy + b.tj[1][l] * hij,
+                 pwjz = wjz + b.tj[2][l] * hij;
+    const double vdx =
+        (pvix - (pwiy * nz - pwiz * ny) * li) - (pvjx + (pwjy * nz - pwjz * ny) * lj);
+    const double vdy =
+        (pviy - (pwiz * nx - pwix * nz) * li) - (pvjy + (pwjz * nx - pwjx * nz) * lj);
+    const double vdz =
+        (pviz - (pwix * ny - pwiy * nx) * li) - (pvjz + (pwjx * ny - pwjy * nx) * lj);
+
+    const double vc_n = vcx * nx + vcy * ny + vcz * nz;
+    const double vtx = vcx - nx * vc_n, vty = vcy - ny * vc_n, vtz = vcz - nz * vc_n;
+    const double vn_d = vdx * nx + vdy * ny + vdz * nz;
+    const double vtdx = vdx - nx * vn_d, vtdy = vdy - ny * vn_d, vtdz = vdz - nz * vn_d;
+
+    const double a = b.radius[l], load = b.load[l];
+    double fn = b.fnorm[l];
+    const double root_sn_m = std::sqrt(2.0 * b.e_star[l] * a * b.m_eff[l]);
+    if constexpr (NM != NormalModel::hysteretic_spring) fn -= b.damp_n[l] * root_sn_m * vn_d;
+
+    const double sx = b.shear[0][l], sy = b.shear[1][l], sz = b.shear[2][l];
+    const double s_n = sx * nx + sy * ny + sz * nz;
+    double xix = sx - nx * s_n, xiy = sy - ny * s_n, xiz = sz - nz * s_n;
+    const double xi2 = xix * xix + xiy * xiy + xiz * xiz;
+    const double s2 = sx * sx + sy * sy + sz * sz;
+    const double keep = std::sqrt(s2 / (xi2 > 0.0 ? xi2 : 1.0));
+    xix = xi2 > 0.0 ? xix * keep : xix;
+    xiy = xi2 > 0.0 ? xiy * keep : xiy;
+    xiz = xi2 > 0.0 ? xiz * keep : xiz;
+    xix += vtx * dt;
+    xiy += vty * dt;
+    xiz += vtz * dt;
+    const double st = 8.0 * b.g_star[l] * a;
+    const double ct = b.damp_t_n[l] * root_sn_m;
+    double ftx = xix * -st - vtdx * ct, fty = xiy * -st - vtdy * ct, ftz = xiz * -st - vtdz * ct;
+    const double fcrit = b.mu_s[l] * load;
+    const double ft_len = std::sqrt(ftx * ftx + fty * fty + ftz * ftz);
+    const bool slide = ft_len > fcrit;
+    const double scale = fcrit / (slide ? ft_len : 1.0);
+    ftx = slide ? ftx * scale : ftx;
+    fty = slide ? fty * scale : fty;
+    ftz = slide ? ftz * scale : ftz;
+    const double st_safe = st > 0.0 ? st : 1.0;
+    const double rx = st > 0.0 ? -ftx / st_safe : 0.0, ry = st > 0.0 ? -fty / st_safe : 0.0,
+                 rz = st > 0.0 ? -ftz / st_safe : 0.0;
+    b.shear[0][l] = slide ? rx : xix;
+    b.shear[1][l] = slide ? ry : xiy;
+    b.shear[2][l] = slide ? rz : xiz;
+
+    b.force[0][l] = nx * fn + ftx;
+    b.force[1][l] = ny * fn + fty;
+    b.force[2][l] = nz * fn + ftz;
+    b.normal_force[l] = fn;
+    const double cx = ny * ftz - nz * fty, cy = nz * ftx - nx * ftz, cz = nx * fty - ny * ftx;
+    double tix = cx * -li, tiy = cy * -li, tiz = cz * -li;
+    double tjx = cx * -lj, tjy = cy * -lj, tjz = cz * -lj;
+
+    if constexpr (RM == RollingModel::constant_torque) {
+      const double tq = b.mu_r[l] * load;
+      const bool rigid_j = !(b.in_j[l] > 0.0);
+      const double rix = rigid_j ? wix - wjx : wix, riy = rigid_j ? wiy - wjy : wiy,
+                   riz = rigid_j ? wiz - wjz : wiz;
+      const double wi2 = rix * rix + riy * riy + riz * riz;
+      const double ci = lesser(tq * li / std::sqrt(wi2 > 0.0 ? wi2 : 1.0), b.in_i[l] * inv_dt);
+      tix = wi2 > 0.0 ? tix - rix * ci : tix;
+      tiy = wi2 > 0.0 ? tiy - riy * ci : tiy;
+      tiz = wi2 > 0.0 ? tiz - riz * ci : tiz;
+      const double wj2 = wjx * wjx + wjy * wjy + wjz * wjz;
+      const double cj = lesser(tq * lj / std::sqrt(wj2 > 0.0 ? wj2 : 1.0), b.in_j[l] * inv_dt);
+      const bool use_j = !rigid_j && wj2 > 0.0;
+      tjx = use_j ? tjx - wjx * cj : tjx;
+      tjy = use_j ? tjy - wjy * cj : tjy;
+      tjz = use_j ? tjz - wjz * cj : tjz;
+    } else if constexpr (RM == RollingModel::rvd) {
+      const double dwx = wix - wjx, dwy = wiy - wjy, dwz = wiz - wjz;
+      const double dw_n = dwx * nx + dwy * ny + dwz * nz;
+      const double wrx = dwx - nx * dw_n, wry = dwy - ny * dw_n, wrz = dwz - nz * dw_n;
+      const double wr_len = std::sqrt(wrx * wrx + wry * wry + wrz * wrz);
+      const double ii = b.in_i[l], ij = b.in_j[l];
+      const double inertia = ij > 0.0 ? ii * ij / (ii + (ij > 0.0 ? ij : 1.0)) : ii;
+      const double t = lesser(b.mu_r[l] * load * b.r_eff[l], inertia * wr_len / dt);
+      const double f = t / (wr_len > 0.0 ? wr_len : 1.0);
+      const bool on = wr_len > 0.0;
+      const double tx = wrx * f, ty = wry * f, tz = wrz * f;
+      tix = on ? tix - tx : tix;
+      tiy = on ? tiy - ty : tiy;
+      tiz = on ? tiz - tz : tiz;
+      tjx = on ? tjx + tx : tjx;
+      tjy = on ? tjy + ty : tjy;
+      tjz = on ? tjz + tz : tjz;
+    } else if constexpr (RM == RollingModel::epsd) {
+      const double dwx = wix - wjx, dwy = wiy - wjy, dwz = wiz - wjz;
+      const double dw_n = dwx * nx + dwy * ny + dwz * nz;
+      const double wrx = dwx - nx * dw_n, wry = dwy - ny * dw_n, wrz = dwz - nz * dw_n;
+      const double sn = 2.0 * b.e_star[l] * a;
+      const double re = b.r_eff[l], mr = b.mu_r[l];
+      const double kr = 2.25 * sn * mr * mr * re * re;
+      const double ox = b.roll[0][l], oy = b.roll[1][l], oz = b.roll[2][l];
+      const double o_n = ox * nx + oy * ny + oz * nz;
+      const double kdt = kr * dt;
+      double mx = (ox - nx * o_n) - wrx * kdt, my = (oy - ny * o_n) - wry * kdt,
+             mz = (oz - nz * o_n) - wrz * kdt;
+      const double mmax = mr * load * re;
+      const double mlen = std::sqrt(mx * mx + my * my + mz * mz);
+      const bool yield = mlen > mmax;
+      const double ms = mmax / (yield ? mlen : 1.0);
+      const double me = b.m_eff[l];
+      const double ii = b.in_i[l] + me * li * li;
+      const double ij = b.in_j[l] > 0.0 ? b.in_j[l] + me * lj * lj : 0.0;
+      const double ir = ij > 0.0 ? ii * ij / (ii + ij) : ii;
+      const double cd = b.rolling_damping[l] * 2.0 * std::sqrt(ir * kr);
+      mx = yield ? mx * ms : mx;
+      my = yield ? my * ms : my;
+      mz = yield ? mz * ms : mz;
+      const double taux = yield ? mx : mx - wrx * cd, tauy = yield ? my : my - wry * cd,
+                   tauz = yield ? mz : mz - wrz * cd;
+      b.roll[0][l] = mx;
+      b.roll[1][l] = my;
+      b.roll[2][l] = mz;
+      tix += taux;
+      tiy += tauy;
+      tiz += tauz;
+      tjx -= taux;
+      tjy -= tauy;
+      tjz -= tauz;
+    }
+    b.torque_i[0][l] = tix;
+    b.torque_i[1][l] = tiy;
+    b.torque_i[2][l] = tiz;
+    b.torque_j[0][l] = tjx;
+    b.torque_j[1][l] = tjy;
+    b.torque_j[2][l] = tjz;
+  }
+}
+
+inline void put3(double (&dst)[3][k_block_lanes], int l, const Vec3& v) {
+  dst[0][l] = v.x;
+  dst[1][l] = v.y;
+  dst[2][l] = v.z;
+}
+inline Vec3 get3(const double (&src)[3][k_block_lanes], int l) {
+  return {src[0][l], src[1][l], src[2][l]};
+}
+
+// Pairs in contact gathered into blocks, the law vectorised over each block.
+template <NormalModel NM, RollingModel RM>
+void pair_forces_block(const Model& m, State& s) {
+  const Particles& p = s.p;
+  PairList& pl = s.pairs;
+  const long n = static_cast<long>(p.size());
+  const double dt = m.dt, hdt = 0.5 * m.dt;
+  const bool per = m.any_periodic();
+#pragma omp parallel if (n > k_parallel_min)
+  {
+    PairBlock b;
+    auto flush = [&] {
+      evaluate_pair_block<NM, RM>(b, dt, hdt);
+      for (int l = 0; l < b.count; ++l) {
+        const std::uint32_t k = b.pair[l];
+        ContactResult& r = pl.result[k];
+        r.force_i = get3(b.force, l);
+        r.torque_i = get3(b.torque_i, l);
+        r.torque_j = get3(b.torque_j, l);
+        r.normal_force = b.normal_force[l];
+        ContactHistory& h = pl.history[k];
+        h.shear = get3(b.shear, l);
+        if constexpr (RM == RollingModel::epsd) h.roll = get3(b.roll, l);
+        if constexpr (NM == NormalModel::hysteretic_spring) h.delta_max = b.delta_max[l];
+        if constexpr (NM == NormalModel::jkr) h.root = static_cast<float>(b.root[l]);
+      }
+      b.count = 0;
+    };
+#pragma omp for schedule(dynamic, 512) nowait
+    for (long il = 0; il < n; ++il) {
+      const auto i = static_cast<std::uint32_t>(il);
+      for (std::uint32_t k = pl.begin[i]; k < pl.begin[i + 1]; ++k) {
+        const std::uint32_t j = pl.j[k];
+        ContactHistory& h = pl.history[k];
+        Vec3 d;
+        double d2 = 0.0, dist = 0.0, overlap = 0.0;
+        const PairCase c = classify<NM>(m, p, per, i, j, h, d, d2, dist, overlap);
+        if (c == PairCase::apart) continue;
+        if (c == PairCase::cleared) {
+          h = ContactHistory{};
+          pl.result[k] = ContactResult{};
+          continue;
+        }
+        const int l = b.count;
+        b.pair[l] = k;
+        b.dx[l] = d.x;
+        b.dy[l] = d.y;
+        b.dz[l] = d.z;
+        b.d2[l] = d2;
+        b.dist[l] = dist;
+        b.overlap[l] = overlap;
+        b.ri[l] = p.radius[i];
+        b.rj[l] = p.radius[j];
+        b.mass_i[l] = p.mass[i];
+        b.mass_j[l] = p.mass[j];
+        b.inv_m_i[l] = p.inv_mass[i];
+        b.inv_m_j[l] = p.inv_mass[j];
+        b.in_i[l] = p.inertia[i];
+        b.in_j[l] = p.inertia[j];
+        b.inv_in_i[l] = p.inv_inertia[i];
+        b.inv_in_j[l] = p.inv_inertia[j];
+        put3(b.vi, l, p.vel[i]);
+        put3(b.vj, l, p.vel[j]);
+        put3(b.wi, l, p.omega[i]);
+        put3(b.wj, l, p.omega[j]);
+        put3(b.fi, l, p.force[i]);
+        put3(b.fj, l, p.force[j]);
+        put3(b.ti, l, p.torque[i]);
+        put3(b.tj, l, p.torque[j]);
+        put3(b.shear, l, h.shear);
+        if constexpr (RM == RollingModel::epsd) put3(b.roll, l, h.roll);
+        b.delta_max[l] = h.delta_max;
+        b.root[l] = h.root;
+        const PairParams& pp = m.pair(p.material[i], p.material[j]);
+        b.e_star[l] = pp.e_star;
+        b.g_star[l] = pp.g_star;
+        b.mu_s[l] = pp.mu_s;
+        b.mu_r[l] = pp.mu_r;
+        b.gamma[l] = pp.gamma;
+        b.jkr_c[l] = pp.jkr_c;
+        b.damp_n[l] = pp.damp_n;
+        b.damp_t_n[l] = pp.damp_t_n;
+        b.restitution[l] = pp.restitution;
+        b.yield[l] = pp.yield_strength;
+        b.cohesion[l] = pp.cohesion;
+        b.rolling_damping[l] = pp.rolling_damping;
+        if (++b.count == k_block_lanes) flush();
+      }
+    }
+    if (b.count > 0) flush();
+  }
+}
+
+template <NormalModel NM>
+void run_rolling(const Model& m, State& s) {
+  switch (m.rolling) {
+    case RollingModel::none:
+      return pair_forces_block<NM, RollingModel::none>(m, s);
+    case RollingModel::constant_torque:
+      return pair_forces_block<NM, RollingModel::constant_torque>(m, s);
+    case RollingModel::rvd:
+      return pair_forces_block<NM, RollingModel::rvd>(m, s);
+    case RollingModel::epsd:
+      return pair_forces_block<NM, RollingModel::epsd>(m, s);
+  }
+}
+
+void pair_forces_blocks(const Model& m, State& s) {
+  switch (m.normal) {
+    case NormalModel::hertz_mindlin:
+      return run_rolling<NormalModel::hertz_mindlin>(m, s);
+    case NormalModel::jkr:
+      return run_rolling<NormalModel::jkr>(m, s);
+    case NormalModel::hysteretic_spring:
+      return run_rolling<NormalModel::hysteretic_spring>(m, s);
+    case NormalModel::linear_cohesion:
+      return run_rolling<NormalModel::linear_cohesion>(m, s);
+  }
+}
+
+}  // namespace pdem::PDEM_PAIR_ISA
