@@ -22,10 +22,15 @@ inline constexpr int k_block_lanes = 32;
 // over it is core/pair_block_kernel.inc.
 struct PairBlock {
   int count = 0;
-  std::uint32_t pair[k_block_lanes];  // index into the pair list
-  // Geometry from the pair loop: centre distance vector (i - j), its length and the overlap.
+  // From the pair loop: the pair, its particles, its pair-table entry, the centre distance
+  // vector (i - j) and its square. The rest is gathered by the kernel.
+  alignas(64) std::uint32_t pair[k_block_lanes];  // index into the pair list
+  alignas(64) std::uint32_t i[k_block_lanes], j[k_block_lanes], param[k_block_lanes];
   alignas(64) double dx[k_block_lanes], dy[k_block_lanes], dz[k_block_lanes];
   alignas(64) double d2[k_block_lanes], dist[k_block_lanes], overlap[k_block_lanes];
+  // 1 where the contact is on (0: it separated or broke: memory and result cleared); 1 where the
+  // surfaces have met (the contact memory's k_touching).
+  alignas(64) double active[k_block_lanes], touching[k_block_lanes];
   // Both particles.
   alignas(64) double ri[k_block_lanes], rj[k_block_lanes];
   alignas(64) double mass_i[k_block_lanes], mass_j[k_block_lanes];

@@ -8,9 +8,122 @@
 
 namespace pdem::PDEM_PAIR_ISA {
 
-// Evaluate the block's contacts: every lane is a pair in contact (the caller has already settled
-// the pairs that are apart, breaking or removed, and marked a new JKR contact as touching with its
-// break overlap in delta_max).
+// Gather what the law needs by index (vector gathers where the CPU has them), then settle which
+// contacts are on: the scalar law's decisions of classify(), here lane by lane.
+template <NormalModel NM, RollingModel RM>
+void gather_block(PairBlock& b, const Particles& p, const PairParams* table,
+                  const ContactHistory* hist) {
+  const int nl = b.count;
+  const double* radius = p.radius.data();
+  const double* mass = p.mass.data();
+  const double* inv_mass = p.inv_mass.data();
+  const double* inertia = p.inertia.data();
+  const double* inv_inertia = p.inv_inertia.data();
+  const Vec3* vel = p.vel.data();
+  const Vec3* omega = p.omega.data();
+  const Vec3* force = p.force.data();
+  const Vec3* torque = p.torque.data();
+#pragma omp simd
+  for (int l = 0; l < nl; ++l) {
+    const std::uint32_t i = b.i[l], j = b.j[l];
+    b.ri[l] = radius[i];
+    b.rj[l] = radius[j];
+    b.mass_i[l] = mass[i];
+    b.mass_j[l] = mass[j];
+    b.inv_m_i[l] = inv_mass[i];
+    b.inv_m_j[l] = inv_mass[j];
+    b.in_i[l] = inertia[i];
+    b.in_j[l] = inertia[j];
+    b.inv_in_i[l] = inv_inertia[i];
+    b.inv_in_j[l] = inv_inertia[j];
+    b.vi[0][l] = vel[i].x;
+    b.vi[1][l] = vel[i].y;
+    b.vi[2][l] = vel[i].z;
+    b.vj[0][l] = vel[j].x;
+    b.vj[1][l] = vel[j].y;
+    b.vj[2][l] = vel[j].z;
+    b.wi[0][l] = omega[i].x;
+    b.wi[1][l] = omega[i].y;
+    b.wi[2][l] = omega[i].z;
+    b.wj[0][l] = omega[j].x;
+    b.wj[1][l] = omega[j].y;
+    b.wj[2][l] = omega[j].z;
+    b.fi[0][l] = force[i].x;
+    b.fi[1][l] = force[i].y;
+    b.fi[2][l] = force[i].z;
+    b.fj[0][l] = force[j].x;
+    b.fj[1][l] = force[j].y;
+    b.fj[2][l] = force[j].z;
+    b.ti[0][l] = torque[i].x;
+    b.ti[1][l] = torque[i].y;
+    b.ti[2][l] = torque[i].z;
+    b.tj[0][l] = torque[j].x;
+    b.tj[1][l] = torque[j].y;
+    b.tj[2][l] = torque[j].z;
+  }
+#pragma omp simd
+  for (int l = 0; l < nl; ++l) {
+    const ContactHistory& h = hist[b.pair[l]];
+    b.shear[0][l] = h.shear.x;
+    b.shear[1][l] = h.shear.y;
+    b.shear[2][l] = h.shear.z;
+    if constexpr (RM == RollingModel::epsd) {
+      b.roll[0][l] = h.roll.x;
+      b.roll[1][l] = h.roll.y;
+      b.roll[2][l] = h.roll.z;
+    }
+    b.delta_max[l] = h.delta_max;
+    b.root[l] = h.root;
+    b.touching[l] = h.flags != 0 ? 1.0 : 0.0;
+  }
+#pragma omp simd
+  for (int l = 0; l < nl; ++l) {
+    const PairParams& pp = table[b.param[l]];
+    b.e_star[l] = pp.e_star;
+    b.g_star[l] = pp.g_star;
+    b.mu_s[l] = pp.mu_s;
+    b.mu_r[l] = pp.mu_r;
+    b.gamma[l] = pp.gamma;
+    b.jkr_c[l] = pp.jkr_c;
+    b.damp_n[l] = pp.damp_n;
+    b.damp_t_n[l] = pp.damp_t_n;
+    if constexpr (NM == NormalModel::hysteretic_spring) {
+      b.restitution[l] = pp.restitution;
+      b.yield[l] = pp.yield_strength;
+    }
+    if constexpr (NM == NormalModel::linear_cohesion) b.cohesion[l] = pp.cohesion;
+    if constexpr (RM == RollingModel::epsd) b.rolling_damping[l] = pp.rolling_damping;
+  }
+  // Distance and overlap; R* (JKR's break overlap needs it before the geometry pass).
+#pragma omp simd
+  for (int l = 0; l < nl; ++l) {
+    b.dist[l] = std::sqrt(b.d2[l]);
+    b.overlap[l] = (b.ri[l] + b.rj[l]) - b.dist[l];
+    b.r_eff[l] = b.ri[l] * b.rj[l] / (b.ri[l] + b.rj[l]);
+  }
+  if constexpr (NM == NormalModel::jkr) {
+    // A JKR contact forms when the surfaces touch, with its break overlap (rare: one by one).
+    for (int l = 0; l < nl; ++l)
+      if (b.touching[l] == 0.0 && b.overlap[l] >= 0.0) {
+        b.touching[l] = 1.0;
+        b.delta_max[l] =
+            b.gamma[l] > 0.0 ? jkr::break_overlap(b.r_eff[l], b.e_star[l], b.gamma[l]) : 0.0;
+      }
+#pragma omp simd
+    for (int l = 0; l < nl; ++l) {
+      // Broken: below the break overlap, or (no cohesion) apart; as 0/1 arithmetic.
+      const double coh = b.gamma[l] > 0.0 ? 1.0 : 0.0;
+      const double below = b.overlap[l] < b.delta_max[l] ? 1.0 : 0.0;
+      const double apart = b.overlap[l] <= 0.0 ? 1.0 : 0.0;
+      b.active[l] = b.touching[l] * (1.0 - (coh * below + (1.0 - coh) * apart));
+    }
+  } else {
+#pragma omp simd
+    for (int l = 0; l < nl; ++l) b.active[l] = b.overlap[l] > 0.0 ? 1.0 : 0.0;
+  }
+}
+
+// Evaluate the block's contacts; lanes not active compute values nobody reads.
 template <NormalModel NM, RollingModel RM>
 void evaluate_pair_block(PairBlock& b, double dt, double hdt) {
   const int nl = b.count;
@@ -26,7 +139,6 @@ void evaluate_pair_block(PairBlock& b, double dt, double hdt) {
     const double li = clamp0(b.ri[l] - 0.5 * ov), lj = clamp0(b.rj[l] - 0.5 * ov);
     b.lever_i[l] = li;
     b.lever_j[l] = lj;
-    b.r_eff[l] = b.ri[l] * b.rj[l] / (b.ri[l] + b.rj[l]);
     const double inv_m = b.inv_m_i[l] + b.inv_m_j[l];
     const double m_inv = 1.0 / inv_m;  // inf for two kinematic particles, then not used
     const double m_mean = b.mass_i[l] * b.mass_j[l] / (b.mass_i[l] + b.mass_j[l]);
@@ -43,8 +155,11 @@ void evaluate_pair_block(PairBlock& b, double dt, double hdt) {
     // lane; state 0 iterating, 1 converged, 2 closed form needed. Hertz lanes (gamma 0) are done.
 #pragma omp simd
     for (int l = 0; l < nl; ++l) {
+      // Lanes off or without cohesion start done (1); as 0/1 arithmetic.
       const double seeded = b.root[l] > 0.0 ? 0.0 : 2.0;
-      b.state[l] = b.gamma[l] > 0.0 ? seeded : 1.0;
+      const double coh = b.gamma[l] > 0.0 ? 1.0 : 0.0;
+      const double on = b.active[l];
+      b.state[l] = on * (coh * seeded + (1.0 - coh)) + (1.0 - on);
     }
     for (int it = 0; it < jkr::k_newton_max; ++it) {
       double pending = 0.0;
@@ -72,7 +187,7 @@ void evaluate_pair_block(PairBlock& b, double dt, double hdt) {
       if (pending == 0.0) break;
     }
     for (int l = 0; l < nl; ++l)
-      if (b.gamma[l] > 0.0 && (b.state[l] != 1.0 || b.root[l] == 0.0))
+      if (b.active[l] > 0.0 && b.gamma[l] > 0.0 && (b.state[l] != 1.0 || b.root[l] == 0.0))
         b.root[l] = jkr::root_closed_form(b.jkr_c[l] * b.r_eff[l], b.r_eff[l] * b.overlap[l]);
 #pragma omp simd
     for (int l = 0; l < nl; ++l) {
@@ -273,16 +388,11 @@ void evaluate_pair_block(PairBlock& b, double dt, double hdt) {
   }
 }
 
-inline void put3(double (&dst)[3][k_block_lanes], int l, const Vec3& v) {
-  dst[0][l] = v.x;
-  dst[1][l] = v.y;
-  dst[2][l] = v.z;
-}
 inline Vec3 get3(const double (&src)[3][k_block_lanes], int l) {
   return {src[0][l], src[1][l], src[2][l]};
 }
 
-// Pairs in contact gathered into blocks, the law vectorised over each block.
+// Pairs not apart gathered into blocks, the law vectorised over each block.
 template <NormalModel NM, RollingModel RM>
 void pair_forces_block(const Model& m, State& s) {
   const Particles& p = s.p;
@@ -290,22 +400,31 @@ void pair_forces_block(const Model& m, State& s) {
   const long n = static_cast<long>(p.size());
   const double dt = m.dt, hdt = 0.5 * m.dt;
   const bool per = m.any_periodic();
+  const auto nmat = static_cast<std::uint32_t>(m.nmat());
 #pragma omp parallel if (n > k_parallel_min)
   {
     PairBlock b;
     auto flush = [&] {
+      gather_block<NM, RM>(b, p, m.pairs.data(), pl.history.data());
       evaluate_pair_block<NM, RM>(b, dt, hdt);
       for (int l = 0; l < b.count; ++l) {
         const std::uint32_t k = b.pair[l];
         ContactResult& r = pl.result[k];
+        ContactHistory& h = pl.history[k];
+        if (b.active[l] == 0.0) {
+          h = ContactHistory{};
+          r = ContactResult{};
+          continue;
+        }
         r.force_i = get3(b.force, l);
         r.torque_i = get3(b.torque_i, l);
         r.torque_j = get3(b.torque_j, l);
         r.normal_force = b.normal_force[l];
-        ContactHistory& h = pl.history[k];
+        h.flags = ContactHistory::k_touching;
         h.shear = get3(b.shear, l);
         if constexpr (RM == RollingModel::epsd) h.roll = get3(b.roll, l);
-        if constexpr (NM == NormalModel::hysteretic_spring) h.delta_max = b.delta_max[l];
+        if constexpr (NM == NormalModel::hysteretic_spring || NM == NormalModel::jkr)
+          h.delta_max = b.delta_max[l];
         if constexpr (NM == NormalModel::jkr) h.root = static_cast<float>(b.root[l]);
       }
       b.count = 0;
@@ -313,61 +432,26 @@ void pair_forces_block(const Model& m, State& s) {
 #pragma omp for schedule(dynamic, 512) nowait
     for (long il = 0; il < n; ++il) {
       const auto i = static_cast<std::uint32_t>(il);
+      const std::uint32_t row = p.material[i] * nmat;
       for (std::uint32_t k = pl.begin[i]; k < pl.begin[i + 1]; ++k) {
         const std::uint32_t j = pl.j[k];
-        ContactHistory& h = pl.history[k];
         Vec3 d;
-        double d2 = 0.0, dist = 0.0, overlap = 0.0;
-        const PairCase c = classify<NM>(m, p, per, i, j, h, d, d2, dist, overlap);
-        if (c == PairCase::apart) continue;
-        if (c == PairCase::cleared) {
-          h = ContactHistory{};
+        double d2 = 0.0;
+        if (apart(m, p, per, i, j, pl.history[k], d, d2)) continue;
+        if ((p.flags[i] | p.flags[j]) & k_removed) {
+          pl.history[k] = ContactHistory{};
           pl.result[k] = ContactResult{};
           continue;
         }
         const int l = b.count;
         b.pair[l] = k;
+        b.i[l] = i;
+        b.j[l] = j;
+        b.param[l] = row + p.material[j];
         b.dx[l] = d.x;
         b.dy[l] = d.y;
         b.dz[l] = d.z;
         b.d2[l] = d2;
-        b.dist[l] = dist;
-        b.overlap[l] = overlap;
-        b.ri[l] = p.radius[i];
-        b.rj[l] = p.radius[j];
-        b.mass_i[l] = p.mass[i];
-        b.mass_j[l] = p.mass[j];
-        b.inv_m_i[l] = p.inv_mass[i];
-        b.inv_m_j[l] = p.inv_mass[j];
-        b.in_i[l] = p.inertia[i];
-        b.in_j[l] = p.inertia[j];
-        b.inv_in_i[l] = p.inv_inertia[i];
-        b.inv_in_j[l] = p.inv_inertia[j];
-        put3(b.vi, l, p.vel[i]);
-        put3(b.vj, l, p.vel[j]);
-        put3(b.wi, l, p.omega[i]);
-        put3(b.wj, l, p.omega[j]);
-        put3(b.fi, l, p.force[i]);
-        put3(b.fj, l, p.force[j]);
-        put3(b.ti, l, p.torque[i]);
-        put3(b.tj, l, p.torque[j]);
-        put3(b.shear, l, h.shear);
-        if constexpr (RM == RollingModel::epsd) put3(b.roll, l, h.roll);
-        b.delta_max[l] = h.delta_max;
-        b.root[l] = h.root;
-        const PairParams& pp = m.pair(p.material[i], p.material[j]);
-        b.e_star[l] = pp.e_star;
-        b.g_star[l] = pp.g_star;
-        b.mu_s[l] = pp.mu_s;
-        b.mu_r[l] = pp.mu_r;
-        b.gamma[l] = pp.gamma;
-        b.jkr_c[l] = pp.jkr_c;
-        b.damp_n[l] = pp.damp_n;
-        b.damp_t_n[l] = pp.damp_t_n;
-        b.restitution[l] = pp.restitution;
-        b.yield[l] = pp.yield_strength;
-        b.cohesion[l] = pp.cohesion;
-        b.rolling_damping[l] = pp.rolling_damping;
         if (++b.count == k_block_lanes) flush();
       }
     }

@@ -22,19 +22,26 @@ inline double clamp0(double v) {
 // What the pair loop decides for one pair before any contact law runs.
 enum class PairCase { apart, cleared, contact };
 
-// The pair's centre distance and the decisions every kernel shares: apart without memory (nothing
-// to do), separated or removed (memory and result cleared), or in contact. For JKR a new contact
-// is marked touching with its break overlap here, and one past its break overlap is cleared.
+// The pair's centre distance vector (i - j) and its square; true when the pair is apart (by more
+// than rounding) and without memory: nothing to do. A pair without memory has a zero history and a
+// zero result already (every path that clears flags zeroes both).
+inline bool apart(const Model& m, const Particles& p, bool per, std::uint32_t i, std::uint32_t j,
+                  const ContactHistory& h, Vec3& d, double& d2) {
+  d = p.pos[i] - p.pos[j];
+  if (per) d = m.min_image(d);
+  d2 = norm2(d);
+  const double reach = p.radius[i] + p.radius[j];
+  return h.flags == 0 && d2 > reach * reach * (1.0 + 1e-14);
+}
+
+// The decisions every kernel makes before the law runs: apart (above), separated or removed
+// (memory and result cleared), or in contact. For JKR a new contact is marked touching with its
+// break overlap here, and one past its break overlap is cleared.
 template <NormalModel NM>
 PairCase classify(const Model& m, const Particles& p, bool per, std::uint32_t i, std::uint32_t j,
                   ContactHistory& h, Vec3& d, double& d2, double& dist, double& overlap) {
-  d = p.pos[i] - p.pos[j];
-  if (per) d = m.min_image(d);
-  // Apart (by more than rounding) and without memory: nothing to do. A pair without memory
-  // has a zero history and a zero result already (every path that clears flags zeroes both).
-  d2 = norm2(d);
+  if (apart(m, p, per, i, j, h, d, d2)) return PairCase::apart;
   const double reach = p.radius[i] + p.radius[j];
-  if (h.flags == 0 && d2 > reach * reach * (1.0 + 1e-14)) return PairCase::apart;
   dist = std::sqrt(d2);
   overlap = reach - dist;
   if ((overlap < 0.0 && !(NM == NormalModel::jkr && h.active())) ||
