@@ -401,6 +401,8 @@ void pair_forces_block(const Model& m, State& s) {
   const double dt = m.dt, hdt = 0.5 * m.dt;
   const bool per = m.any_periodic();
   const auto nmat = static_cast<std::uint32_t>(m.nmat());
+  // Collected or lost particles stay flagged until the next rebuild; most steps have none.
+  const bool any_removed = s.removed_pending > 0;
 #pragma omp parallel if (n > k_parallel_min)
   {
     PairBlock b;
@@ -438,7 +440,7 @@ void pair_forces_block(const Model& m, State& s) {
         Vec3 d;
         double d2 = 0.0;
         if (apart(m, p, per, i, j, pl.history[k], d, d2)) continue;
-        if ((p.flags[i] | p.flags[j]) & k_removed) {
+        if (any_removed && ((p.flags[i] | p.flags[j]) & k_removed)) {
           pl.history[k] = ContactHistory{};
           pl.result[k] = ContactResult{};
           continue;

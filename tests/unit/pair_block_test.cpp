@@ -67,7 +67,10 @@ Coverage compare(NormalModel nm, RollingModel rm, bool periodic, std::uint32_t s
   for (std::size_t i = 0; i < s.p.size(); ++i) {
     s.p.force[i] = vec(0.05);
     s.p.torque[i] = vec(1e-5);
-    if (u(rng) < 0.02) s.p.flags[i] |= k_removed;
+    if (u(rng) < 0.02) {
+      s.p.flags[i] |= k_removed;  // as drift_and_sense() does
+      s.removed_pending += 1;
+    }
   }
   // Every pair within reach + 1 mm, with random memories.
   PairList& pl = s.pairs;
