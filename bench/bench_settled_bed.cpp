@@ -13,7 +13,8 @@
 //
 // Usage: bench_settled_bed [--n N[,N...]]... [--threads T[,T...]] [--steps M] [--reps R]
 //        [--warmup W] [--json FILE] [--settle-time S] [--settle-vrms V] [--layers L]
-//        [--skin-factor F] [--settle-skin-factor F] [--dt-factor F] [--seed K] [--psd FILE]
+//        [--skin-factor F] [--skin-steps S] [--settle-skin-factor F] [--dt-factor F] [--seed K]
+//        [--psd FILE]
 #include <omp.h>
 
 #include <algorithm>
@@ -51,6 +52,7 @@ struct Options {
   double settle_vrms = 2e-3;        // m/s, settled when the rms speed falls below
   int layers = 12;                  // lattice layers before settling (sets the bed depth)
   double skin_factor = 0.1;         // base skin as a fraction of r_min
+  double skin_steps = 15.0;         // flow-tuned skin shares, as a case file's default
   double settle_skin_factor = 0.5;  // skin while settling (fewer rebuilds in the fall), of r_min
   double dt_factor = 0.25;          // dt as a fraction of the Rayleigh time of the smallest pellet
   std::uint64_t seed = 20240601;
@@ -110,6 +112,9 @@ Options parse_args(int argc, char** argv) {
           "  --settle-vrms V    settled below this rms speed, m/s (default 0.002)\n"
           "  --layers L         lattice layers, sets bed depth (default 12)\n"
           "  --skin-factor F    neighbour skin as a fraction of r_min (default 0.1)\n"
+          "  --skin-steps S     skin shares that last S steps at each particle's speed, capped\n"
+          "                     at r_max/4, as a case file's simulation.skin_steps (default 15;\n"
+          "                     0: every particle gets skin/2)\n"
           "  --settle-skin-factor F  skin while settling, of r_min (default 0.5)\n"
           "  --dt-factor F      time step as a fraction of the Rayleigh time (default 0.25)\n"
           "  --seed K           size and jitter seed\n"
@@ -137,6 +142,8 @@ Options parse_args(int argc, char** argv) {
       o.layers = parse_list<int>(a, v).at(0);
     } else if (a == "--skin-factor") {
       o.skin_factor = parse_positive(a, v);
+    } else if (a == "--skin-steps") {
+      o.skin_steps = v == "0" ? 0.0 : parse_positive(a, v);
     } else if (a == "--settle-skin-factor") {
       o.settle_skin_factor = parse_positive(a, v);
     } else if (a == "--dt-factor") {
@@ -228,6 +235,9 @@ pdem::Model make_model(const Box& box, double lattice_height, double skin_factor
   m.dt = o.dt_factor * pdem::rayleigh_time(m.materials[k_pellet], r_min);
   m.skin = skin_factor * r_min;
   m.skin = pdem::effective_skin(m, r_max);
+  // The case file's defaults (io/case_file.cpp): shares for skin_steps steps, capped at r_max/4.
+  m.skin_steps = o.skin_steps;
+  m.skin_cap = std::max(0.5 * m.skin, 0.25 * r_max);
   m.seed = 0;
   return m;
 }
@@ -554,6 +564,7 @@ int main(int argc, char** argv) {
     j["reps"] = o.reps;
     j["dt_factor"] = o.dt_factor;
     j["skin_factor"] = o.skin_factor;
+    j["skin_steps"] = o.skin_steps;
     j["settle_skin_factor"] = o.settle_skin_factor;
     j["layers"] = o.layers;
     j["load_average_start"] = load_start;
