@@ -17,6 +17,8 @@
 #include <system_error>
 #include <type_traits>
 
+#include "io/markup.hpp"
+
 namespace pdem {
 
 namespace {
@@ -325,29 +327,6 @@ void check_size(const std::vector<T>& v, std::size_t n, const char* name) {
         "vtk_writer: Particles::{} has {} entries for {} particles", name, v.size(), n));
 }
 
-std::string xml_escape(std::string_view s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
-
 }  // namespace
 
 void write_particles_vtp(const fs::path& path, double time, const Particles& p) {
@@ -486,7 +465,7 @@ void VtkSeries::write_pvd(const Series& s) const {
   // {} prints the shortest text that reads back as the same double.
   for (const auto& [time, file] : s.frames)
     xml += fmt::format("    <DataSet timestep=\"{}\" group=\"\" part=\"0\" file=\"{}\"/>\n", time,
-                       xml_escape(file));
+                       markup_escape(file));
   xml += "  </Collection>\n</VTKFile>\n";
   AtomicFile f(dir_ / (s.base + ".pvd"));
   f.text(xml);
