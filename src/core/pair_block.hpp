@@ -1,12 +1,14 @@
 // Particle-pair contacts evaluated in blocks of lanes, so that the compiler vectorises the contact
 // law across contacts instead of waiting on each contact's chain of square roots and divisions.
 //
-// The block computes exactly what pair_geometry() + contact_law<NM, RM>() compute for one pair,
-// operation for operation (no contraction into FMA: -ffp-contract=off), so its results are the
-// same bits; tests/unit/pair_block_test.cpp checks that for every model combination. Branches
-// become selects over values computed in every lane, with safe operands where a lane would divide
-// by zero. The JKR root keeps the scalar law's Newton iteration lane by lane (a lane stops at the
-// step where the scalar one stops); the rare lanes that need the closed form get it one by one.
+// The block computes exactly what the scalar reference in core/pair_forces.cpp (classify(), the
+// pair's ContactGeometry, contact_law<NM, RM>()) computes for one pair, operation for operation
+// (no contraction into FMA: -ffp-contract=off), so its results are the same bits;
+// tests/unit/pair_block_test.cpp checks that for every model combination. Branches become selects
+// over values computed in every lane (where a lane would divide by zero the result is not
+// selected: -fno-trapping-math). The JKR root keeps the scalar law's Newton iteration lane by lane
+// (a lane stops at the step where the scalar one stops); the rare lanes that need the closed form
+// get it one by one.
 #pragma once
 
 #include <cmath>

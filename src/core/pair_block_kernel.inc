@@ -1,7 +1,7 @@
 // The block kernel and the pair loop that feeds it (core/pair_block.hpp), written once and
 // compiled once per instruction set: core/pair_forces.cpp includes this file inside a namespace
 // named by PDEM_PAIR_ISA, under the matching target (no include guard on purpose). The
-// including file provides classify() and the headers.
+// including file provides apart(), clamp0() and the headers.
 #ifndef PDEM_PAIR_ISA
 #error "define PDEM_PAIR_ISA (the namespace of this instantiation) before including this file"
 #endif

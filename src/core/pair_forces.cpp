@@ -34,7 +34,8 @@ inline bool apart(const Model& m, const Particles& p, bool per, std::uint32_t i,
   return h.flags == 0 && d2 > reach * reach * (1.0 + 1e-14);
 }
 
-// The decisions every kernel makes before the law runs: apart (above), separated or removed
+// The scalar reference's decisions before the law runs (gather_block() makes the same ones lane
+// by lane for the block kernels): apart (above), separated or removed
 // (memory and result cleared), or in contact. For JKR a new contact is marked touching with its
 // break overlap here, and one past its break overlap is cleared.
 template <NormalModel NM>
