@@ -1,7 +1,7 @@
 // The block kernel and the pair loop that feeds it (core/pair_block.hpp), written once and
 // compiled once per instruction set: core/pair_forces.cpp includes this file inside a namespace
 // named by PDEM_PAIR_ISA, under the matching target (no include guard on purpose). The
-// including file provides apart(), clamp0() and the headers.
+// including file provides apart() and the headers.
 #ifndef PDEM_PAIR_ISA
 #error "define PDEM_PAIR_ISA (the namespace of this instantiation) before including this file"
 #endif
@@ -461,31 +461,9 @@ void pair_forces_block(const Model& m, State& s) {
   }
 }
 
-template <NormalModel NM>
-void run_rolling(const Model& m, State& s) {
-  switch (m.rolling) {
-    case RollingModel::none:
-      return pair_forces_block<NM, RollingModel::none>(m, s);
-    case RollingModel::constant_torque:
-      return pair_forces_block<NM, RollingModel::constant_torque>(m, s);
-    case RollingModel::rvd:
-      return pair_forces_block<NM, RollingModel::rvd>(m, s);
-    case RollingModel::epsd:
-      return pair_forces_block<NM, RollingModel::epsd>(m, s);
-  }
-}
-
 void pair_forces_blocks(const Model& m, State& s) {
-  switch (m.normal) {
-    case NormalModel::hertz_mindlin:
-      return run_rolling<NormalModel::hertz_mindlin>(m, s);
-    case NormalModel::jkr:
-      return run_rolling<NormalModel::jkr>(m, s);
-    case NormalModel::hysteretic_spring:
-      return run_rolling<NormalModel::hysteretic_spring>(m, s);
-    case NormalModel::linear_cohesion:
-      return run_rolling<NormalModel::linear_cohesion>(m, s);
-  }
+  with_contact_models(m.normal, m.rolling,
+                      [&]<NormalModel NM, RollingModel RM>() { pair_forces_block<NM, RM>(m, s); });
 }
 
 }  // namespace pdem::PDEM_PAIR_ISA

@@ -15,10 +15,6 @@
 namespace pdem {
 namespace {
 
-inline double clamp0(double v) {
-  return v > 0.0 ? v : 0.0;
-}
-
 // What the pair loop decides for one pair before any contact law runs.
 enum class PairCase { apart, cleared, contact };
 
@@ -122,31 +118,9 @@ void pair_forces_scalar(const Model& m, State& s) {
   }
 }
 
-template <NormalModel NM>
-void scalar_rolling(const Model& m, State& s) {
-  switch (m.rolling) {
-    case RollingModel::none:
-      return pair_forces_scalar<NM, RollingModel::none>(m, s);
-    case RollingModel::constant_torque:
-      return pair_forces_scalar<NM, RollingModel::constant_torque>(m, s);
-    case RollingModel::rvd:
-      return pair_forces_scalar<NM, RollingModel::rvd>(m, s);
-    case RollingModel::epsd:
-      return pair_forces_scalar<NM, RollingModel::epsd>(m, s);
-  }
-}
-
 void pair_forces_scalar_all(const Model& m, State& s) {
-  switch (m.normal) {
-    case NormalModel::hertz_mindlin:
-      return scalar_rolling<NormalModel::hertz_mindlin>(m, s);
-    case NormalModel::jkr:
-      return scalar_rolling<NormalModel::jkr>(m, s);
-    case NormalModel::hysteretic_spring:
-      return scalar_rolling<NormalModel::hysteretic_spring>(m, s);
-    case NormalModel::linear_cohesion:
-      return scalar_rolling<NormalModel::linear_cohesion>(m, s);
-  }
+  with_contact_models(m.normal, m.rolling,
+                      [&]<NormalModel NM, RollingModel RM>() { pair_forces_scalar<NM, RM>(m, s); });
 }
 
 }  // namespace

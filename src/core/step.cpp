@@ -24,10 +24,6 @@ struct PhaseTimer {
   }
 };
 
-inline double clamp0(double v) {
-  return v > 0.0 ? v : 0.0;
-}
-
 // The wall hit of a non-mesh element, with the material and friction flag of its wall.
 WallHit element_hit(const Model& m, std::uint32_t e, const Vec3& x, WallCommon& common) {
   if (e < m.rect0()) {
@@ -138,20 +134,6 @@ void wall_forces_impl(const Model& m, State& s) {
   }
 }
 
-template <NormalModel NM>
-void wall_forces_rolling(const Model& m, State& s) {
-  switch (m.rolling) {
-    case RollingModel::none:
-      return wall_forces_impl<NM, RollingModel::none>(m, s);
-    case RollingModel::constant_torque:
-      return wall_forces_impl<NM, RollingModel::constant_torque>(m, s);
-    case RollingModel::rvd:
-      return wall_forces_impl<NM, RollingModel::rvd>(m, s);
-    case RollingModel::epsd:
-      return wall_forces_impl<NM, RollingModel::epsd>(m, s);
-  }
-}
-
 // Pair and wall forces with the law combination chosen once, outside the loops.
 void compute_contacts(const Model& m, State& s) {
   {
@@ -159,16 +141,8 @@ void compute_contacts(const Model& m, State& s) {
     pair_forces(m, s);
   }
   PhaseTimer pt(s, k_wall_forces);
-  switch (m.normal) {
-    case NormalModel::hertz_mindlin:
-      return wall_forces_rolling<NormalModel::hertz_mindlin>(m, s);
-    case NormalModel::jkr:
-      return wall_forces_rolling<NormalModel::jkr>(m, s);
-    case NormalModel::hysteretic_spring:
-      return wall_forces_rolling<NormalModel::hysteretic_spring>(m, s);
-    case NormalModel::linear_cohesion:
-      return wall_forces_rolling<NormalModel::linear_cohesion>(m, s);
-  }
+  with_contact_models(m.normal, m.rolling,
+                      [&]<NormalModel NM, RollingModel RM>() { wall_forces_impl<NM, RM>(m, s); });
 }
 
 // Each particle adds its pairs' results in list order: first as i, then as j.

@@ -18,6 +18,9 @@ PDEM_HD inline double lesser(double a, double b) {
 PDEM_HD inline double greater(double a, double b) {
   return b > a ? b : a;
 }
+PDEM_HD inline double clamp0(double v) {
+  return v > 0.0 ? v : 0.0;
+}
 
 // Result of the normal sub-model, before damping.
 struct NormalPart {
@@ -215,6 +218,34 @@ PDEM_HD inline ContactResult contact_law(const ContactGeometry& g, const PairPar
     res.torque_j -= tau;
   }
   return res;
+}
+
+// Calls f.template operator()<NM, RM>() with the case's normal and rolling models as compile-time
+// arguments: the law combination is chosen once, outside the contact loops.
+template <class F>
+void with_contact_models(NormalModel normal, RollingModel rolling, F&& f) {
+  auto with_rolling = [&]<NormalModel NM>() {
+    switch (rolling) {
+      case RollingModel::none:
+        return f.template operator()<NM, RollingModel::none>();
+      case RollingModel::constant_torque:
+        return f.template operator()<NM, RollingModel::constant_torque>();
+      case RollingModel::rvd:
+        return f.template operator()<NM, RollingModel::rvd>();
+      case RollingModel::epsd:
+        return f.template operator()<NM, RollingModel::epsd>();
+    }
+  };
+  switch (normal) {
+    case NormalModel::hertz_mindlin:
+      return with_rolling.template operator()<NormalModel::hertz_mindlin>();
+    case NormalModel::jkr:
+      return with_rolling.template operator()<NormalModel::jkr>();
+    case NormalModel::hysteretic_spring:
+      return with_rolling.template operator()<NormalModel::hysteretic_spring>();
+    case NormalModel::linear_cohesion:
+      return with_rolling.template operator()<NormalModel::linear_cohesion>();
+  }
 }
 
 }  // namespace pdem
