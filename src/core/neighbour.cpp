@@ -295,7 +295,17 @@ void rebuild_neighbours(const Model& model, State& s) {
       std::size_t m = 0;
       const std::size_t lo = static_cast<std::size_t>(nl * ch / nchunk);
       const std::size_t hi = static_cast<std::size_t>(nl * (ch + 1) / nchunk);
-      std::size_t own = ncell;  // cell of the stencil below
+      std::size_t own = ncell;  // cell of the segments below
+      // The occupied neighbour cells of `own` from it on, in ascending cell order (the own cell
+      // first), found once per cell and scanned by each of its particles: their particles
+      // j0..j1, the image shift, and which side of the own cell they lie on along each axis.
+      struct Segment {
+        std::uint32_t j0, j1;
+        double sx, sy, sz;
+        int qx, qy, qz;  // index into the particle's gaps along x, y, z
+      };
+      Segment seg[27];
+      int nseg = 0;
       AxisCells xs, ys, zs;
       int cx = 0, cy = 0, cz = 0;
       for (std::size_t i = lo; i < hi; ++i) {
@@ -309,6 +319,17 @@ void rebuild_neighbours(const Model& model, State& s) {
           xs = axis_cells(cx, grid.nx, model.periodic[0], len.x);
           ys = axis_cells(cy, grid.ny, model.periodic[1], len.y);
           zs = axis_cells(cz, grid.nz, model.periodic[2], len.z);
+          nseg = 0;
+          for (int a = 0; a < zs.n; ++a)
+            for (int b = 0; b < ys.n; ++b) {
+              const std::size_t base = linear(grid, 0, ys.cell[b], zs.cell[a]);
+              for (int q = 0; q < xs.n; ++q) {
+                const std::size_t cell = base + static_cast<std::size_t>(xs.cell[q]);
+                if (cell < own || cfirst[cell] == clast[cell]) continue;  // before i, or empty
+                seg[nseg++] = {cfirst[cell], clast[cell], xs.shift[q], ys.shift[b],
+                               zs.shift[a],  q,           b,           a};
+              }
+            }
         }
         const std::size_t row0 = m;
         const Sphere si = sp[i];
@@ -321,32 +342,27 @@ void rebuild_neighbours(const Model& model, State& s) {
         axis_gaps(xs, si.x - grid.origin.x, cx, w.x, gx);
         axis_gaps(ys, si.y - grid.origin.y, cy, w.y, gy);
         axis_gaps(zs, si.z - grid.origin.z, cz, w.z, gz);
-        for (int a = 0; a < zs.n; ++a)
-          for (int b = 0; b < ys.n; ++b) {
-            const double gzy = gz[a] + gy[b];
-            if (gzy > reach2) continue;
-            const std::size_t base = linear(grid, 0, ys.cell[b], zs.cell[a]);
-            for (int q = 0; q < xs.n; ++q) {
-              const std::size_t cell = base + static_cast<std::size_t>(xs.cell[q]);
-              if (cell < own || gzy + gx[q] > reach2) continue;  // before i, or out of reach
-              const std::uint32_t j1 = clast[cell];
-              std::uint32_t j = cell == own ? static_cast<std::uint32_t>(i + 1) : cfirst[cell];
-              const double sx = xs.shift[q], sy = ys.shift[b], sz = zs.shift[a];
-              if (j < j1 && buf.size() < m + (j1 - j)) buf.resize(2 * (m + (j1 - j)) + 256);
-              std::uint32_t* out = buf.data();
-              for (; j < j1; ++j) {
-                const Sphere sj = sp[j];
-                // (x_i - x_j) - shift: the same operations as Model::min_image's.
-                double dx = (si.x - sj.x) - sx, dy = (si.y - sj.y) - sy, dz = (si.z - sj.z) - sz;
-                if constexpr (k_mask & 1) dx = min_image_1d(dx, len.x);
-                if constexpr (k_mask & 2) dy = min_image_1d(dy, len.y);
-                if constexpr (k_mask & 4) dz = min_image_1d(dz, len.z);
-                const double cut = ri + sj.r;
-                out[m] = j;
-                m += dx * dx + dy * dy + dz * dz < cut * cut ? 1 : 0;
-              }
-            }
+        for (int g = 0; g < nseg; ++g) {
+          const Segment& sg = seg[g];
+          if ((gz[sg.qz] + gy[sg.qy]) + gx[sg.qx] > reach2) continue;  // out of reach
+          const std::uint32_t j1 = sg.j1;
+          // The own cell (the first segment): only the particles after i.
+          std::uint32_t j = sg.j0 <= i ? static_cast<std::uint32_t>(i + 1) : sg.j0;
+          const double sx = sg.sx, sy = sg.sy, sz = sg.sz;
+          if (j < j1 && buf.size() < m + (j1 - j)) buf.resize(2 * (m + (j1 - j)) + 256);
+          std::uint32_t* out = buf.data();
+          for (; j < j1; ++j) {
+            const Sphere sj = sp[j];
+            // (x_i - x_j) - shift: the same operations as Model::min_image's.
+            double dx = (si.x - sj.x) - sx, dy = (si.y - sj.y) - sy, dz = (si.z - sj.z) - sz;
+            if constexpr (k_mask & 1) dx = min_image_1d(dx, len.x);
+            if constexpr (k_mask & 2) dy = min_image_1d(dy, len.y);
+            if constexpr (k_mask & 4) dz = min_image_1d(dz, len.z);
+            const double cut = ri + sj.r;
+            out[m] = j;
+            m += dx * dx + dy * dy + dz * dz < cut * cut ? 1 : 0;
           }
+        }
         pl.begin[i + 1] = static_cast<std::uint32_t>(m - row0);
       }
       chunk_len[static_cast<std::size_t>(ch)] = m;
