@@ -52,7 +52,7 @@ struct Options {
   double settle_vrms = 2e-3;        // m/s, settled when the rms speed falls below
   int layers = 12;                  // lattice layers before settling (sets the bed depth)
   double skin_factor = 0.1;         // base skin as a fraction of r_min
-  double skin_steps = 15.0;         // flow-tuned skin shares, as a case file's default
+  double skin_steps = 30.0;         // flow-tuned skin shares, as a case file's default
   double settle_skin_factor = 0.5;  // skin while settling (fewer rebuilds in the fall), of r_min
   double dt_factor = 0.25;          // dt as a fraction of the Rayleigh time of the smallest pellet
   std::uint64_t seed = 20240601;
@@ -113,7 +113,7 @@ Options parse_args(int argc, char** argv) {
           "  --layers L         lattice layers, sets bed depth (default 12)\n"
           "  --skin-factor F    neighbour skin as a fraction of r_min (default 0.1)\n"
           "  --skin-steps S     skin shares that last S steps at each particle's speed, capped\n"
-          "                     at r_max/4, as a case file's simulation.skin_steps (default 15;\n"
+          "                     at r_max/4, as a case file's simulation.skin_steps (default 30;\n"
           "                     0: every particle gets skin/2)\n"
           "  --settle-skin-factor F  skin while settling, of r_min (default 0.5)\n"
           "  --dt-factor F      time step as a fraction of the Rayleigh time (default 0.25)\n"

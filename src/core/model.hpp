@@ -58,7 +58,8 @@ struct Model {
   double duration = 0.0;  // s
   double skin = 0.0;      // m, Verlet skin of the neighbour list (its least value)
   // Skin tuned to the flow: at each rebuild a particle gets the share of the skin it needs to last
-  // skin_steps steps at its current speed, between skin / 2 and skin_cap (0: skin / 2 for all).
+  // skin_steps steps at its speed relative to the mean flow, between skin / 2 and skin_cap
+  // (0: skin / 2 for all); see rebuild_neighbours().
   double skin_steps = 0.0;
   double skin_cap = 0.0;  // m, the largest share one particle may get
   std::uint64_t seed = 0;

@@ -168,17 +168,22 @@ double effective_skin(const Model& model, double max_radius) {
 
 bool skin_exceeded(const Model& model, const State& state) {
   const auto& p = state.p;
-  // Moving meshes have half the least skin; each particle its own share (skin_half).
-  if (max_wall_travel(model, state.time - state.rebuild_time) > 0.5 * model.skin) return true;
-  if (state.skin_half.size() != p.size()) return true;
+  // Moving meshes have half the least skin; each particle its own shares (skin_half, wall_half).
+  const double elapsed = state.time - state.rebuild_time;
+  if (max_wall_travel(model, elapsed) > 0.5 * model.skin) return true;
+  if (state.skin_half.size() != p.size() || state.wall_half.size() != p.size()) return true;
   const long n = static_cast<long>(p.size());
   const double* lim = state.skin_half.data();
+  const double* lim_w = state.wall_half.data();
+  const Vec3 carried = state.skin_frame_velocity * elapsed;
   int exceeded = 0;
   const bool per = model.any_periodic();
 #pragma omp parallel for schedule(static) reduction(| : exceeded) if (n > k_parallel_min)
   for (long i = 0; i < n; ++i) {
-    const Vec3 d = p.pos[i] - p.pos_at_rebuild[i];
-    if (norm2(per ? model.min_image(d) : d) > lim[i] * lim[i]) exceeded |= 1;
+    Vec3 d = p.pos[i] - p.pos_at_rebuild[i];
+    if (per) d = model.min_image(d);
+    const bool out = norm2(d - carried) > lim[i] * lim[i] || norm2(d) > lim_w[i] * lim_w[i];
+    exceeded |= out ? 1 : 0;
   }
   return exceeded != 0;
 }
@@ -189,21 +194,46 @@ void rebuild_neighbours(const Model& model, State& s) {
   std::vector<OldContact> old_pairs, old_walls;
   live_contacts(s, old_pairs, old_walls);
 
-  // 0. Each particle's share of the skin: a pair (i, j) is listed when its gap is below
-  //    h_i + h_j, and the lists stand while every particle stays within h_i of where it was, so no
-  //    pair can close unseen. The least share is skin / 2 (JKR's attached gap fits in two of
-  //    them); a moving particle gets what lasts skin_steps steps at its speed, up to skin_cap, so a
-  //    few fast ones (a falling feed) no longer force a rebuild every other step.
+  // 0. Each particle's shares of the skin. A pair (i, j) is listed when its gap is below
+  //    h_i + h_j, and the lists stand while every particle stays within h_i of its rebuild
+  //    position carried along by one velocity U common to all (the mean flow): then
+  //    |(x_i - x_j) - (x_i0 - x_j0)| <= |dx_i - U t| + |dx_j - U t| <= h_i + h_j, so no pair can
+  //    close unseen, and a bed conveyed as a whole keeps its lists. The least share is skin / 2
+  //    (JKR's attached gap fits in two of them); a particle moving through the flow gets what
+  //    lasts skin_steps steps at its speed relative to U, up to skin_cap, so a few fast ones (a
+  //    falling feed) no longer force a rebuild every other step. Walls do not move with the
+  //    flow: a wall element is listed within r_i + w_i (+ skin / 2 for moving meshes) and each
+  //    particle stays within w_i of its rebuild position, w_i sized on its own speed.
   const double h0 = 0.5 * skin;
-  auto& h_unsorted = s.scratch_skin;
-  h_unsorted.resize(p.size());
-  double hmax = h0;
+  double hmax = h0, wmax = h0;
   const double h_per_speed = model.skin_steps * model.dt;
   const double h_cap = std::max(h0, model.skin_cap);
+  // Wall shares last twice as long: a particle conveyed at the rolls' speed keeps its roll
+  // listed while the pair shares, relative to the flow, decide the rebuild; wall candidates are
+  // few per particle, so the wider margin costs little.
+  const double w_per_speed = 2.0 * h_per_speed, w_cap = 2.0 * h_cap;
+  {
+    Vec3 vsum{};
+    std::size_t nfree = 0;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (!(p.flags[i] & (k_removed | k_fixed))) {
+        vsum += p.vel[i];
+        nfree += 1;
+      }
+    s.skin_frame_velocity =
+        nfree > 0 && h_per_speed > 0.0 ? vsum * (1.0 / static_cast<double>(nfree)) : Vec3{};
+  }
+  const Vec3 u = s.skin_frame_velocity;
+  const std::size_t n_old = p.size();
+  auto& h_unsorted = s.scratch_skin;  // pair shares, then wall shares
+  h_unsorted.resize(2 * n_old);
   for (std::size_t i = 0; i < p.size(); ++i) {
-    const double h = std::clamp(norm(p.vel[i]) * h_per_speed, h0, h_cap);
+    const double h = std::clamp(norm(p.vel[i] - u) * h_per_speed, h0, h_cap);
+    const double hw = std::clamp(norm(p.vel[i]) * w_per_speed, h0, w_cap);
     h_unsorted[i] = h;
+    h_unsorted[n_old + i] = hw;
     hmax = std::max(hmax, h);
+    wmax = std::max(wmax, hw);
   }
 
   // 1. Drop removed particles (collected or lost), sort the rest by cell (stable radix sort).
@@ -251,7 +281,11 @@ void rebuild_neighbours(const Model& model, State& s) {
   }
   p.permute(order);
   s.skin_half.resize(n);
-  for (std::size_t k = 0; k < n; ++k) s.skin_half[k] = h_unsorted[order[k]];
+  s.wall_half.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    s.skin_half[k] = h_unsorted[order[k]];
+    s.wall_half[k] = h_unsorted[n_old + order[k]];
+  }
   grid.n_sorted = n;
   s.removed_pending = 0;
 
@@ -264,6 +298,7 @@ void rebuild_neighbours(const Model& model, State& s) {
   auto& spheres = s.scratch_spheres;  // centre and radius side by side: one load per candidate
   spheres.resize(n);
   const double* hs = s.skin_half.data();
+  const double* hw = s.wall_half.data();
   for (std::size_t i = 0; i < n; ++i) spheres[i] = {pos[i].x, pos[i].y, pos[i].z, rad[i] + hs[i]};
   auto& pl = s.pairs;
   pl.begin.assign(n + 1, 0);
@@ -428,7 +463,7 @@ void rebuild_neighbours(const Model& model, State& s) {
     const bool bounded = element_bounds(model, s, e, lo, hi);
     std::array<int, 3> c0{0, 0, 0}, c1{grid.nx - 1, grid.ny - 1, grid.nz - 1};
     if (bounded) {
-      const double margin = rmax + hmax + h0;
+      const double margin = rmax + wmax + h0;
       c0 = cell3(grid, lo - Vec3{margin, margin, margin});
       c1 = cell3(grid, hi + Vec3{margin, margin, margin});
     }
@@ -438,7 +473,7 @@ void rebuild_neighbours(const Model& model, State& s) {
       // More cells than particles (a plane, a large box): test the particles themselves. The
       // same candidates in the same order, since the particles are sorted by cell.
       for (std::uint32_t i = 0; i < n; ++i)
-        if (element_distance(model, s, e, pos[i]) < rad[i] + hs[i] + h0) cand.emplace_back(i, e);
+        if (element_distance(model, s, e, pos[i]) < rad[i] + hw[i] + h0) cand.emplace_back(i, e);
       continue;
     }
     for (int cz = c0[2]; cz <= c1[2]; ++cz)
@@ -446,7 +481,7 @@ void rebuild_neighbours(const Model& model, State& s) {
         for (int cx = c0[0]; cx <= c1[0]; ++cx) {
           const std::size_t cell = linear(grid, cx, cy, cz);
           for (std::uint32_t i = grid.first[cell]; i < grid.last[cell]; ++i)
-            if (element_distance(model, s, e, pos[i]) < rad[i] + hs[i] + h0)
+            if (element_distance(model, s, e, pos[i]) < rad[i] + hw[i] + h0)
               cand.emplace_back(i, e);
         }
   }

@@ -85,8 +85,13 @@ struct State {
   std::vector<std::uint32_t> scratch_order;  // (n) reused by the sort at rebuild
   std::vector<std::uint32_t> scratch_sort;   // (n) the sort's second buffer
   std::vector<Sphere> scratch_spheres;       // (n) positions and radii at rebuild
-  std::vector<double> skin_half;     // (n) how far each particle may move before the next rebuild
-  std::vector<double> scratch_skin;  // (n) the same before the sort
+  // The neighbour lists stand while every particle stays within skin_half of where the mean
+  // flow (skin_frame_velocity, the particles' mean velocity at the rebuild) has carried its
+  // rebuild position, and within wall_half of that position itself.
+  Vec3 skin_frame_velocity;
+  std::vector<double> skin_half;     // (n) pairs: how far a particle may move relative to the flow
+  std::vector<double> wall_half;     // (n) walls: how far it may move
+  std::vector<double> scratch_skin;  // (2n) both before the sort
   std::vector<std::vector<std::uint32_t>> scratch_rows;  // (nchunk)(*) pair rows being built
 };
 

@@ -237,7 +237,7 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
     dt_explicit = sim.positive("dt");
   }
   const double skin_given = sim.positive("skin", 0.0, true);
-  const double skin_steps = sim.positive("skin_steps", 15.0, true);
+  const double skin_steps = sim.positive("skin_steps", 30.0, true);
   const double skin_cap_given = sim.positive("skin_cap", 0.0, true);
   sim.finish();
 

@@ -18,12 +18,14 @@ struct GasRun {
   std::int64_t pair_contacts = 0;  // overlapping pairs seen over all steps
   std::int64_t wall_contacts = 0;
   std::int64_t missed = 0;  // contacts not in the lists (must stay 0)
+  double listed = 0.0;      // pairs in the list, mean over the steps
 };
 
 // 400 pellets of 3-10 mm in a 0.12 m periodic square over a floor, thrown at up to 4 m/s: the
 // falling feed and the bed of a screen in one box. Every step, every overlapping pair must be in
-// the half list and every particle touching the floor must list it.
-GasRun run_gas(double skin_steps) {
+// the half list and every particle touching the floor must list it. `drift` is added to every
+// particle's velocity: the same gas carried along as a whole.
+GasRun run_gas(double skin_steps, Vec3 drift = {}) {
   Model m = make_model({pellet_material(), steel_material()},
                        Interaction{0.3, 0.5, 0.0, 0.0, 0.0, 0.0, 1.0});
   m.domain_min = Vec3{0.0, 0.0, -0.01};
@@ -44,13 +46,15 @@ GasRun run_gas(double skin_steps) {
     const Vec3 x{(slot % 6 + 0.5) * 0.02, (slot / 6 + 0.5) * 0.02, 0.012 + 0.022 * layer};
     const double speed = k % 3 == 0 ? 4.0 : 0.3;  // a third fast, the rest slow
     Vec3 v{u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5};
-    v = v * (speed / norm(v));
+    v = v * (speed / norm(v)) + drift;
     add_particle(m, s, ParticleInit{0, r, x, v, {}, false, -1});
   }
   initialize(m, s);
   GasRun out;
-  for (int step_k = 0; step_k < 1500; ++step_k) {
+  const int steps = 1500;
+  for (int step_k = 0; step_k < steps; ++step_k) {
     step(m, s);
+    out.listed += static_cast<double>(s.pairs.j.size()) / steps;
     if (out.missed > 10) break;  // enough said
     const Particles& p = s.p;
     const std::size_t n = p.size();
@@ -94,6 +98,25 @@ TEST(FlowSkin, NoContactMissedAndFewerRebuilds) {
   // share of 15 steps of travel, capped at 2.5 mm, lasts about 15: at least twice fewer rebuilds.
   EXPECT_LT(2 * tuned.rebuilds, fixed.rebuilds)
       << "tuned " << tuned.rebuilds << " fixed " << fixed.rebuilds;
+}
+
+// The pair shares are sized on each particle's speed relative to the mean flow and checked
+// against the rebuild position carried along by it: the same gas moving as a whole at 2.2 m/s
+// misses no contact, lists about as many pairs as at rest and rebuilds them about as often. Shares
+// sized on the absolute speed would give every slow particle ~0.7 mm instead of 0.3 mm and list far
+// more.
+TEST(FlowSkin, ConveyedGasKeepsItsListsShort) {
+  const GasRun still = run_gas(30.0);
+  const GasRun carried = run_gas(30.0, Vec3{2.0, 1.0, 0.0});
+  EXPECT_GT(carried.pair_contacts, 1000);
+  EXPECT_GT(carried.wall_contacts, 1000);
+  EXPECT_EQ(carried.missed, 0);
+  EXPECT_EQ(still.missed, 0);
+  EXPECT_LT(carried.listed, 1.15 * still.listed)
+      << "carried " << carried.listed << " still " << still.listed;
+  // And the lists last about as long: checked in the flow's frame, the drift does not count.
+  EXPECT_LT(carried.rebuilds, 1.3 * static_cast<double>(still.rebuilds))
+      << "carried " << carried.rebuilds << " still " << still.rebuilds;
 }
 
 }  // namespace
