@@ -2,7 +2,9 @@
 // shell command's exit status with its output in a log.
 #pragma once
 
+#include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -18,6 +20,17 @@ inline std::filesystem::path fresh_dir(const std::string& name) {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
+}
+
+// `text` as the file `name` of the running test, in a folder of its own (per process, suite and
+// test, so that parallel ctest runs do not meet); returns its path.
+inline std::filesystem::path write_test_file(const std::string& name, const std::string& text) {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  const auto dir = std::filesystem::temp_directory_path() / ("pdem_" + std::to_string(::getpid())) /
+                   info->test_suite_name() / info->name();
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / name) << text;
+  return dir / name;
 }
 
 inline std::string read_text(const std::filesystem::path& p) {

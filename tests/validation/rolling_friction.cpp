@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <string>
 
+#include "physics/pair_params.hpp"
 #include "support/scenario.hpp"
 
 namespace pdem::test {
@@ -24,17 +25,7 @@ constexpr double k_g = 9.81;
 constexpr double k_mu_r = 0.1;
 
 const char* name_of(RollingModel rm) {
-  switch (rm) {
-    case RollingModel::none:
-      return "none";
-    case RollingModel::constant_torque:
-      return "constant_torque";
-    case RollingModel::rvd:
-      return "rvd";
-    case RollingModel::epsd:
-      return "epsd";
-  }
-  return "?";
+  return k_rolling_names[static_cast<int>(rm)];
 }
 
 // A steel ball (material 0) on a steel plane z = 0 (material 1), mu_s = 0.5 (rolls without

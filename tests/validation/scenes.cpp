@@ -8,6 +8,7 @@
 
 #include "core/step.hpp"
 #include "io/case_file.hpp"
+#include "support/cli.hpp"
 #include "support/scenario.hpp"
 
 namespace pdem::test {
@@ -178,14 +179,6 @@ TEST(scenes, faceted_roll_converges_to_exact_cylinder) {
 namespace pdem::test {
 namespace {
 
-std::filesystem::path write_text(const std::string& name, const std::string& text) {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const auto dir = std::filesystem::temp_directory_path() / "pdem_scenes" / info->name();
-  std::filesystem::create_directories(dir);
-  std::ofstream(dir / name) << text;
-  return dir / name;
-}
-
 // A factory feeding the plant distribution (36 classes, 5.9-20 mm) at 0.5 kg/s for 10 s into a
 // sink below it. Over the run it must deliver the target mass within 1 % and every class's mass
 // within 0.5 % of the feed mass of its share of the curve; the particle balance is exact.
@@ -221,7 +214,7 @@ name = "bin"
 box_min = [-0.2, -0.2, -0.5]
 box_max = [0.2, 0.2, -0.3]
 )";
-  const Case c = load_case(write_text("factory.toml", text).string());
+  const Case c = load_case(write_test_file("factory.toml", text).string());
   ASSERT_EQ(c.model.factories.size(), 1u);
   const auto& classes = c.model.factories[0].classes;
   ASSERT_EQ(classes.size(), 36u);

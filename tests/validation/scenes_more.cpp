@@ -3,7 +3,6 @@
 // symmetry wall against rigid-body kinematics, a periodic slice against the slice doubled.
 #include <gtest/gtest.h>
 #include <omp.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -20,22 +19,13 @@
 #include "core/step.hpp"
 #include "io/case_file.hpp"
 #include "scene/size_distribution.hpp"
+#include "support/cli.hpp"
 #include "support/scenario.hpp"
 
 namespace pdem::test {
 namespace {
 
 constexpr double k_g = 9.81;
-
-// A text file of this test, in a folder of its own per process and test.
-std::filesystem::path write_text(const std::string& name, const std::string& text) {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("pdem_scenes_more_" + std::to_string(::getpid())) / info->name();
-  std::filesystem::create_directories(dir);
-  std::ofstream(dir / name) << text;
-  return dir / name;
-}
 
 std::string num(double v) {
   char buf[40];
@@ -300,7 +290,7 @@ TEST(scenes_more, stl_roll_loads_with_its_motion_and_rides_like_the_built_one) {
     stl += "    endloop\n  endfacet\n";
   }
   stl += "endsolid roll50\n";
-  write_text("roll50.stl", stl);
+  write_test_file("roll50.stl", stl);
 
   const Model rig = roll_rig();
   const ParticleInit p = dropped_pellet();
@@ -357,7 +347,7 @@ material = "steel"
             {"@POSITION@", vec(p.pos)},
             {"@STOP_CENTER@", vec(stop.center)},
             {"@STOP_SIZE@", "[" + num(2.0 * stop.half_u) + ", " + num(2.0 * stop.half_v) + "]"}});
-  const Case c = load_case(write_text("roll.toml", head + "speed_rpm = 40.0\n").string());
+  const Case c = load_case(write_test_file("roll.toml", head + "speed_rpm = 40.0\n").string());
   ASSERT_EQ(c.model.meshes.size(), 1u);
   const MeshWall& mesh = c.model.meshes[0];
   EXPECT_EQ(mesh.name, "roll50");
@@ -381,7 +371,8 @@ material = "steel"
   EXPECT_LT(worst, 1e-15) << "vertices of the loaded roll vs make_cylinder_mesh";
   // angular_velocity in rad/s is the same motion.
   const Case c2 = load_case(
-      write_text("roll_w.toml", head + "angular_velocity = " + num(roll_omega()) + "\n").string());
+      write_test_file("roll_w.toml", head + "angular_velocity = " + num(roll_omega()) + "\n")
+          .string());
   EXPECT_EQ(c2.model.meshes[0].motion.omega, roll_omega());
 
   // The ride through the case: as on the built roll. Not to rounding: the vertices differ in
@@ -498,7 +489,7 @@ material = "pellet"
 radius = 0.006
 position = [0.0, 0.0, 0.006]
 )";
-  const auto path = write_text("belt.toml", text).string();
+  const auto path = write_test_file("belt.toml", text).string();
   const Case c = load_case(path);
   ASSERT_EQ(c.model.rects.size(), 1u);
   const Vec3 belt_v = c.model.rects[0].surface_velocity;
@@ -578,7 +569,7 @@ material = "steel"
     text += "\n[[particle]]\nmaterial = \"pellet\"\nradius = 0.006\nposition = " + vec(x) +
             "\nvelocity = " + vec(Vec3{u(rng), u(rng), u(rng)}) + "\n";
   }
-  Case c = load_case(write_text("box.toml", text).string());
+  Case c = load_case(write_test_file("box.toml", text).string());
   ASSERT_EQ(c.model.rects.size(), 6u) << "a box with particles inside is six rectangles";
   ASSERT_TRUE(c.model.boxes.empty());
   const Vec3 lo{0.0, 0.0, 0.0}, hi{0.1, 0.08, 0.06}, mid = (lo + hi) * 0.5;
@@ -647,7 +638,7 @@ material = "steel"
   for (const Shot& sh : shots)  // 8 mm out along the normal, flying in at 1 m/s
     parts += "\n[[particle]]\nmaterial = \"pellet\"\nradius = 0.006\nposition = " +
              vec(sh.target + sh.n * 0.008) + "\nvelocity = " + vec(-sh.n) + "\n";
-  const Case c = load_case(write_text("block.toml", text + parts).string());
+  const Case c = load_case(write_test_file("block.toml", text + parts).string());
   ASSERT_EQ(c.model.boxes.size(), 1u) << "a box seen from outside is one solid block";
   ASSERT_TRUE(c.model.rects.empty());
   State s;
@@ -706,7 +697,7 @@ position = [0.0, 0.0, 0.00599]
 velocity = [0.3, 0.2, 0.0]
 angular_velocity = [5.0, -3.0, 8.0]
 )";
-  const auto path = write_text("symmetry.toml", text).string();
+  const auto path = write_test_file("symmetry.toml", text).string();
   auto run = [](const Case& c, Vec3& v, Vec3& w, double& z) {
     State s;
     add_particle(c.model, s, c.particles.at(0));
