@@ -86,7 +86,7 @@ struct State {
   std::vector<std::uint32_t> scratch_sort;   // (n) the sort's second buffer
   std::vector<Sphere> scratch_spheres;       // (n) positions and radii at rebuild
   // The neighbour lists stand while every particle stays within skin_half of where the mean
-  // flow (skin_frame_velocity, the particles' mean velocity at the rebuild) has carried its
+  // flow (skin_frame_velocity, the free particles' mean velocity at the rebuild) has carried its
   // rebuild position, and within wall_half of that position itself.
   Vec3 skin_frame_velocity;
   std::vector<double> skin_half;     // (n) pairs: how far a particle may move relative to the flow
