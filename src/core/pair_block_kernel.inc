@@ -439,14 +439,12 @@ void pair_forces_block(const Model& m, State& s) {
         const std::uint32_t j = pl.j[k];
         Vec3 d;
         double d2 = 0.0;
-        const bool off = apart(m, p, per, i, j, pl.history[k], d, d2);
-        if (any_removed && !off && ((p.flags[i] | p.flags[j]) & k_removed)) {
+        if (apart(m, p, per, i, j, pl.history[k], d, d2)) continue;
+        if (any_removed && ((p.flags[i] | p.flags[j]) & k_removed)) {
           pl.history[k] = ContactHistory{};
           pl.result[k] = ContactResult{};
           continue;
         }
-        // Every pair is written to the next lane and kept by advancing the count: no branch on
-        // "apart", which is as good as random in a flowing bed.
         const int l = b.count;
         b.pair[l] = k;
         b.i[l] = i;
@@ -456,8 +454,7 @@ void pair_forces_block(const Model& m, State& s) {
         b.dy[l] = d.y;
         b.dz[l] = d.z;
         b.d2[l] = d2;
-        b.count += off ? 0 : 1;
-        if (b.count == k_block_lanes) flush();
+        if (++b.count == k_block_lanes) flush();
       }
     }
     if (b.count > 0) flush();

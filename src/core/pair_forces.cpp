@@ -27,7 +27,7 @@ inline bool apart(const Model& m, const Particles& p, bool per, std::uint32_t i,
   if (per) d = m.min_image(d);
   d2 = norm2(d);
   const double reach = p.radius[i] + p.radius[j];
-  return (h.flags == 0) & (d2 > reach * reach * (1.0 + 1e-14));  // no branch: both are cheap
+  return h.flags == 0 && d2 > reach * reach * (1.0 + 1e-14);
 }
 
 // The scalar reference's decisions before the law runs (gather_block() makes the same ones lane
