@@ -7,6 +7,7 @@
 #include <type_traits>
 #include <utility>
 
+#include "core/pair_forces.hpp"
 #include "core/wall_contacts.hpp"
 
 namespace pdem {
@@ -433,7 +434,6 @@ void rebuild_neighbours(const Model& model, State& s) {
   const std::size_t npair = pl.begin[n];
   pl.j.resize(npair);
   pl.history.assign(npair, ContactHistory{});
-  pl.result.assign(npair, ContactResult{});
 #pragma omp parallel for schedule(static) if (nchunk > 1)
   for (long ch = 0; ch < nchunk; ++ch) {
     const std::vector<std::uint32_t>& buf = bufs[static_cast<std::size_t>(ch)];
@@ -443,16 +443,8 @@ void rebuild_neighbours(const Model& model, State& s) {
               pl.j.begin() + pl.begin[lo]);
   }
 
-  // 3. Reverse index: the pairs in which each particle is the j side, ascending pair index.
-  pl.rev_begin.assign(n + 1, 0);
-  for (std::size_t k = 0; k < npair; ++k) pl.rev_begin[pl.j[k] + 1] += 1;
-  for (std::size_t i = 0; i < n; ++i) pl.rev_begin[i + 1] += pl.rev_begin[i];
-  pl.rev_pair.resize(npair);
-  {
-    std::vector<std::uint32_t> fill(pl.rev_begin.begin(), pl.rev_begin.end() - 1);
-    for (std::size_t k = 0; k < npair; ++k)
-      pl.rev_pair[fill[pl.j[k]]++] = static_cast<std::uint32_t>(k);
-  }
+  // 3. The pairs crossing chunks (j in a later chunk than i), grouped by j, ascending pair index.
+  index_pair_chunks(pl, n);
 
   // 4. Wall candidates: every wall element within radius + skin, found through the cell grid.
   auto& wl = s.walls;

@@ -37,12 +37,11 @@ struct PairBlock {
   alignas(64) double ri[k_block_lanes], rj[k_block_lanes];
   alignas(64) double mass_i[k_block_lanes], mass_j[k_block_lanes];
   alignas(64) double inv_m_i[k_block_lanes], inv_m_j[k_block_lanes];
-  alignas(64) double in_i[k_block_lanes], in_j[k_block_lanes];          // moments of inertia
-  alignas(64) double inv_in_i[k_block_lanes], inv_in_j[k_block_lanes];  // and their inverses
+  alignas(64) double in_i[k_block_lanes], in_j[k_block_lanes];  // moments of inertia
   alignas(64) double vi[3][k_block_lanes], vj[3][k_block_lanes];
   alignas(64) double wi[3][k_block_lanes], wj[3][k_block_lanes];
-  alignas(64) double fi[3][k_block_lanes], fj[3][k_block_lanes];  // last force and torque
-  alignas(64) double ti[3][k_block_lanes], tj[3][k_block_lanes];
+  alignas(64) double pvi[3][k_block_lanes], pvj[3][k_block_lanes];  // predicted (dashpots)
+  alignas(64) double pwi[3][k_block_lanes], pwj[3][k_block_lanes];
   // Contact memory (in and out).
   alignas(64) double shear[3][k_block_lanes], roll[3][k_block_lanes];
   alignas(64) double delta_max[k_block_lanes], root[k_block_lanes];

@@ -18,11 +18,10 @@ void gather_block(PairBlock& b, const Particles& p, const PairParams* table,
   const double* mass = p.mass.data();
   const double* inv_mass = p.inv_mass.data();
   const double* inertia = p.inertia.data();
-  const double* inv_inertia = p.inv_inertia.data();
   const Vec3* vel = p.vel.data();
   const Vec3* omega = p.omega.data();
-  const Vec3* force = p.force.data();
-  const Vec3* torque = p.torque.data();
+  const Vec3* vel_pred = p.vel_pred.data();
+  const Vec3* omega_pred = p.omega_pred.data();
 #pragma omp simd
   for (int l = 0; l < nl; ++l) {
     const std::uint32_t i = b.i[l], j = b.j[l];
@@ -34,8 +33,6 @@ void gather_block(PairBlock& b, const Particles& p, const PairParams* table,
     b.inv_m_j[l] = inv_mass[j];
     b.in_i[l] = inertia[i];
     b.in_j[l] = inertia[j];
-    b.inv_in_i[l] = inv_inertia[i];
-    b.inv_in_j[l] = inv_inertia[j];
     b.vi[0][l] = vel[i].x;
     b.vi[1][l] = vel[i].y;
     b.vi[2][l] = vel[i].z;
@@ -48,18 +45,18 @@ void gather_block(PairBlock& b, const Particles& p, const PairParams* table,
     b.wj[0][l] = omega[j].x;
     b.wj[1][l] = omega[j].y;
     b.wj[2][l] = omega[j].z;
-    b.fi[0][l] = force[i].x;
-    b.fi[1][l] = force[i].y;
-    b.fi[2][l] = force[i].z;
-    b.fj[0][l] = force[j].x;
-    b.fj[1][l] = force[j].y;
-    b.fj[2][l] = force[j].z;
-    b.ti[0][l] = torque[i].x;
-    b.ti[1][l] = torque[i].y;
-    b.ti[2][l] = torque[i].z;
-    b.tj[0][l] = torque[j].x;
-    b.tj[1][l] = torque[j].y;
-    b.tj[2][l] = torque[j].z;
+    b.pvi[0][l] = vel_pred[i].x;
+    b.pvi[1][l] = vel_pred[i].y;
+    b.pvi[2][l] = vel_pred[i].z;
+    b.pvj[0][l] = vel_pred[j].x;
+    b.pvj[1][l] = vel_pred[j].y;
+    b.pvj[2][l] = vel_pred[j].z;
+    b.pwi[0][l] = omega_pred[i].x;
+    b.pwi[1][l] = omega_pred[i].y;
+    b.pwi[2][l] = omega_pred[i].z;
+    b.pwj[0][l] = omega_pred[j].x;
+    b.pwj[1][l] = omega_pred[j].y;
+    b.pwj[2][l] = omega_pred[j].z;
   }
 #pragma omp simd
   for (int l = 0; l < nl; ++l) {
@@ -125,7 +122,7 @@ void gather_block(PairBlock& b, const Particles& p, const PairParams* table,
 
 // Evaluate the block's contacts; lanes not active compute values nobody reads.
 template <NormalModel NM, RollingModel RM>
-void evaluate_pair_block(PairBlock& b, double dt, double hdt) {
+void evaluate_pair_block(PairBlock& b, double dt) {
   const int nl = b.count;
   // Geometry and kinematics (pair_forces' ContactGeometry).
 #pragma omp simd
@@ -246,16 +243,10 @@ void evaluate_pair_block(PairBlock& b, double dt, double hdt) {
     const double vcz =
         (b.vi[2][l] - (wix * ny - wiy * nx) * li) - (b.vj[2][l] + (wjx * ny - wjy * nx) * lj);
     // The same from velocities predicted at the force's time (dashpots).
-    const double hmi = hdt * b.inv_m_i[l], hmj = hdt * b.inv_m_j[l];
-    const double hii = hdt * b.inv_in_i[l], hij = hdt * b.inv_in_j[l];
-    const double pvix = b.vi[0][l] + b.fi[0][l] * hmi, pviy = b.vi[1][l] + b.fi[1][l] * hmi,
-                 pviz = b.vi[2][l] + b.fi[2][l] * hmi;
-    const double pvjx = b.vj[0][l] + b.fj[0][l] * hmj, pvjy = b.vj[1][l] + b.fj[1][l] * hmj,
-                 pvjz = b.vj[2][l] + b.fj[2][l] * hmj;
-    const double pwix = wix + b.ti[0][l] * hii, pwiy = wiy + b.ti[1][l] * hii,
-                 pwiz = wiz + b.ti[2][l] * hii;
-    const double pwjx = wjx + b.tj[0][l] * hij, pwjy = wjy + b.tj[1][l] * hij,
-                 pwjz = wjz + b.tj[2][l] * hij;
+    const double pvix = b.pvi[0][l], pviy = b.pvi[1][l], pviz = b.pvi[2][l];
+    const double pvjx = b.pvj[0][l], pvjy = b.pvj[1][l], pvjz = b.pvj[2][l];
+    const double pwix = b.pwi[0][l], pwiy = b.pwi[1][l], pwiz = b.pwi[2][l];
+    const double pwjx = b.pwj[0][l], pwjy = b.pwj[1][l], pwjz = b.pwj[2][l];
     const double vdx =
         (pvix - (pwiy * nz - pwiz * ny) * li) - (pvjx + (pwjy * nz - pwjz * ny) * lj);
     const double vdy =
@@ -392,36 +383,38 @@ inline Vec3 get3(const double (&src)[3][k_block_lanes], int l) {
   return {src[0][l], src[1][l], src[2][l]};
 }
 
-// Pairs not apart gathered into blocks, the law vectorised over each block.
+// Pairs not apart gathered into blocks, the law vectorised over each block; chunk by chunk, each
+// block's results added to the particles in pair order (core/state.hpp, PairList).
 template <NormalModel NM, RollingModel RM>
-void pair_forces_block(const Model& m, State& s) {
-  const Particles& p = s.p;
+void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out) {
+  Particles& p = s.p;
   PairList& pl = s.pairs;
-  const long n = static_cast<long>(p.size());
-  const double dt = m.dt, hdt = 0.5 * m.dt;
+  const auto n = static_cast<std::uint32_t>(p.size());
+  const double dt = m.dt;
   const bool per = m.any_periodic();
   const auto nmat = static_cast<std::uint32_t>(m.nmat());
+  const long nchunk = (n + pl.chunk - 1) / pl.chunk;
+  Vec3* force = p.force.data();
+  Vec3* torque = p.torque.data();
   // Collected or lost particles stay flagged until the next rebuild; most steps have none.
   const bool any_removed = s.removed_pending > 0;
 #pragma omp parallel if (n > k_parallel_min)
   {
     PairBlock b;
+    std::uint32_t end = 0;  // one past the chunk's last particle
     auto flush = [&] {
       gather_block<NM, RM>(b, p, m.pairs.data(), pl.history.data());
-      evaluate_pair_block<NM, RM>(b, dt, hdt);
+      evaluate_pair_block<NM, RM>(b, dt);
       for (int l = 0; l < b.count; ++l) {
         const std::uint32_t k = b.pair[l];
-        ContactResult& r = pl.result[k];
         ContactHistory& h = pl.history[k];
         if (b.active[l] == 0.0) {
-          h = ContactHistory{};
-          r = ContactResult{};
+          clear_pair(pl, b.j[l], k, end, out);
           continue;
         }
-        r.force_i = get3(b.force, l);
-        r.torque_i = get3(b.torque_i, l);
-        r.torque_j = get3(b.torque_j, l);
-        r.normal_force = b.normal_force[l];
+        const Vec3 f = get3(b.force, l), ti = get3(b.torque_i, l), tj = get3(b.torque_j, l);
+        if (out) (*out)[k] = ContactResult{f, ti, tj, b.normal_force[l]};
+        add_pair(force, torque, pl, b.i[l], b.j[l], k, end, f, ti, tj);
         h.flags = ContactHistory::k_touching;
         h.shear = get3(b.shear, l);
         if constexpr (RM == RollingModel::epsd) h.roll = get3(b.roll, l);
@@ -431,39 +424,42 @@ void pair_forces_block(const Model& m, State& s) {
       }
       b.count = 0;
     };
-#pragma omp for schedule(dynamic, 512) nowait
-    for (long il = 0; il < n; ++il) {
-      const auto i = static_cast<std::uint32_t>(il);
-      const std::uint32_t row = p.material[i] * nmat;
-      for (std::uint32_t k = pl.begin[i]; k < pl.begin[i + 1]; ++k) {
-        const std::uint32_t j = pl.j[k];
-        Vec3 d;
-        double d2 = 0.0;
-        if (apart(m, p, per, i, j, pl.history[k], d, d2)) continue;
-        if (any_removed && ((p.flags[i] | p.flags[j]) & k_removed)) {
-          pl.history[k] = ContactHistory{};
-          pl.result[k] = ContactResult{};
-          continue;
+#pragma omp for schedule(dynamic, 1) nowait
+    for (long c = 0; c < nchunk; ++c) {
+      const auto i0 = static_cast<std::uint32_t>(c) * pl.chunk;
+      end = std::min(n, i0 + pl.chunk);
+      for (std::uint32_t i = i0; i < end; ++i) {
+        const std::uint32_t row = p.material[i] * nmat;
+        for (std::uint32_t k = pl.begin[i]; k < pl.begin[i + 1]; ++k) {
+          const std::uint32_t j = pl.j[k];
+          Vec3 d;
+          double d2 = 0.0;
+          if (apart(m, p, per, i, j, pl.history[k], d, d2)) continue;
+          if (any_removed && ((p.flags[i] | p.flags[j]) & k_removed)) {
+            clear_pair(pl, j, k, end, out);
+            continue;
+          }
+          const int l = b.count;
+          b.pair[l] = k;
+          b.i[l] = i;
+          b.j[l] = j;
+          b.param[l] = row + p.material[j];
+          b.dx[l] = d.x;
+          b.dy[l] = d.y;
+          b.dz[l] = d.z;
+          b.d2[l] = d2;
+          if (++b.count == k_block_lanes) flush();
         }
-        const int l = b.count;
-        b.pair[l] = k;
-        b.i[l] = i;
-        b.j[l] = j;
-        b.param[l] = row + p.material[j];
-        b.dx[l] = d.x;
-        b.dy[l] = d.y;
-        b.dz[l] = d.z;
-        b.d2[l] = d2;
-        if (++b.count == k_block_lanes) flush();
       }
+      if (b.count > 0) flush();
     }
-    if (b.count > 0) flush();
   }
 }
 
-void pair_forces_blocks(const Model& m, State& s) {
-  with_contact_models(m.normal, m.rolling,
-                      [&]<NormalModel NM, RollingModel RM>() { pair_forces_block<NM, RM>(m, s); });
+void pair_forces_blocks(const Model& m, State& s, std::vector<ContactResult>* out) {
+  with_contact_models(m.normal, m.rolling, [&]<NormalModel NM, RollingModel RM>() {
+    pair_forces_block<NM, RM>(m, s, out);
+  });
 }
 
 }  // namespace pdem::PDEM_PAIR_ISA

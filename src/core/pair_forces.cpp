@@ -1,5 +1,6 @@
 #include "core/pair_forces.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/pair_block.hpp"
@@ -62,65 +63,91 @@ PairCase classify(const Model& m, const Particles& p, bool per, std::uint32_t i,
   return PairCase::contact;
 }
 
-// The reference: the geometry of each pair, then contact_law().
-template <NormalModel NM, RollingModel RM>
-void pair_forces_scalar(const Model& m, State& s) {
-  const Particles& p = s.p;
-  PairList& pl = s.pairs;
-  const long n = static_cast<long>(p.size());
-  const double dt = m.dt, hdt = 0.5 * m.dt;
-  const bool per = m.any_periodic();
-#pragma omp parallel for schedule(dynamic, 512) if (n > k_parallel_min)
-  for (long il = 0; il < n; ++il) {
-    const auto i = static_cast<std::uint32_t>(il);
-    for (std::uint32_t k = pl.begin[i]; k < pl.begin[i + 1]; ++k) {
-      const std::uint32_t j = pl.j[k];
-      ContactHistory& h = pl.history[k];
-      Vec3 d;
-      double d2 = 0.0, dist = 0.0, overlap = 0.0;
-      const PairCase c = classify<NM>(m, p, per, i, j, h, d, d2, dist, overlap);
-      if (c == PairCase::apart) continue;
-      if (c == PairCase::cleared) {
-        h = ContactHistory{};
-        pl.result[k] = ContactResult{};
-        continue;
-      }
-      const double ri = p.radius[i], rj = p.radius[j];
-      ContactGeometry g;
-      const double inv_dist = 1.0 / dist;
-      g.n = d * inv_dist;
-      g.overlap = overlap;
-      if constexpr (NM == NormalModel::linear_cohesion) {
-        // Overlap lens: distance of its plane from i's centre, then its radius squared.
-        const double xl = (d2 + ri * ri - rj * rj) * (0.5 * inv_dist);
-        g.area_sq = clamp0(ri * ri - xl * xl);
-      }
-      g.lever_i = clamp0(ri - 0.5 * overlap);
-      g.lever_j = clamp0(rj - 0.5 * overlap);
-      g.r_eff = ri * rj / (ri + rj);
-      // A kinematic particle (inv_mass 0) does not yield, like a wall: 1/m* = 1/m_i + 1/m_j
-      // with 1/m = 0 for it (the mass mean only when both are kinematic; no force moves them).
-      const double inv_m = p.inv_mass[i] + p.inv_mass[j];
-      g.m_eff = inv_m > 0.0 ? 1.0 / inv_m : p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
-      g.inertia_i = p.inertia[i];
-      g.inertia_j = p.inertia[j];
-      g.omega_i = p.omega[i];
-      g.omega_j = p.omega[j];
-      g.v_contact = (p.vel[i] - cross(p.omega[i], g.n) * g.lever_i) -
-                    (p.vel[j] + cross(p.omega[j], g.n) * g.lever_j);
-      const Vec3 vi = p.vel[i] + p.force[i] * (hdt * p.inv_mass[i]);
-      const Vec3 vj = p.vel[j] + p.force[j] * (hdt * p.inv_mass[j]);
-      const Vec3 wi = p.omega[i] + p.torque[i] * (hdt * p.inv_inertia[i]);
-      const Vec3 wj = p.omega[j] + p.torque[j] * (hdt * p.inv_inertia[j]);
-      g.v_damp = (vi - cross(wi, g.n) * g.lever_i) - (vj + cross(wj, g.n) * g.lever_j);
-      pl.result[k] = contact_law<NM, RM>(g, m.pair(p.material[i], p.material[j]), h, dt);
-    }
+// Adds one evaluated pair to its particles: to i, and to j when j is in i's chunk (j < end);
+// otherwise j's share waits in the pair's deferred slot (core/state.hpp, PairList).
+inline void add_pair(Vec3* force, Vec3* torque, PairList& pl, std::uint32_t i, std::uint32_t j,
+                     std::uint32_t k, std::uint32_t end, const Vec3& f, const Vec3& ti,
+                     const Vec3& tj) {
+  force[i] += f;
+  torque[i] += ti;
+  if (j < end) {
+    force[j] -= f;
+    torque[j] += tj;
+  } else {
+    pl.deferred[k] = DeferredForce{f, tj};
   }
 }
 
-void pair_forces_scalar_all(const Model& m, State& s) {
-  with_contact_models(m.normal, m.rolling,
-                      [&]<NormalModel NM, RollingModel RM>() { pair_forces_scalar<NM, RM>(m, s); });
+// A pair cleared this step hands nothing on; its deferred slot (if it crosses) goes back to zero.
+inline void clear_pair(PairList& pl, std::uint32_t j, std::uint32_t k, std::uint32_t end,
+                       std::vector<ContactResult>* out) {
+  pl.history[k] = ContactHistory{};
+  if (j >= end) pl.deferred[k] = DeferredForce{};
+  if (out) (*out)[k] = ContactResult{};
+}
+
+// The reference: the geometry of each pair, then contact_law(), chunk by chunk.
+template <NormalModel NM, RollingModel RM>
+void pair_forces_scalar(const Model& m, State& s, std::vector<ContactResult>* out) {
+  Particles& p = s.p;
+  PairList& pl = s.pairs;
+  const auto n = static_cast<std::uint32_t>(p.size());
+  const double dt = m.dt;
+  const bool per = m.any_periodic();
+  const long nchunk = (n + pl.chunk - 1) / pl.chunk;
+#pragma omp parallel for schedule(dynamic, 1) if (n > k_parallel_min)
+  for (long c = 0; c < nchunk; ++c) {
+    const auto i0 = static_cast<std::uint32_t>(c) * pl.chunk;
+    const std::uint32_t i1 = std::min(n, i0 + pl.chunk);
+    for (std::uint32_t i = i0; i < i1; ++i)
+      for (std::uint32_t k = pl.begin[i]; k < pl.begin[i + 1]; ++k) {
+        const std::uint32_t j = pl.j[k];
+        ContactHistory& h = pl.history[k];
+        Vec3 d;
+        double d2 = 0.0, dist = 0.0, overlap = 0.0;
+        const PairCase pc = classify<NM>(m, p, per, i, j, h, d, d2, dist, overlap);
+        if (pc == PairCase::apart) continue;
+        if (pc == PairCase::cleared) {
+          clear_pair(pl, j, k, i1, out);
+          continue;
+        }
+        const double ri = p.radius[i], rj = p.radius[j];
+        ContactGeometry g;
+        const double inv_dist = 1.0 / dist;
+        g.n = d * inv_dist;
+        g.overlap = overlap;
+        if constexpr (NM == NormalModel::linear_cohesion) {
+          // Overlap lens: distance of its plane from i's centre, then its radius squared.
+          const double xl = (d2 + ri * ri - rj * rj) * (0.5 * inv_dist);
+          g.area_sq = clamp0(ri * ri - xl * xl);
+        }
+        g.lever_i = clamp0(ri - 0.5 * overlap);
+        g.lever_j = clamp0(rj - 0.5 * overlap);
+        g.r_eff = ri * rj / (ri + rj);
+        // A kinematic particle (inv_mass 0) does not yield, like a wall: 1/m* = 1/m_i + 1/m_j
+        // with 1/m = 0 for it (the mass mean only when both are kinematic; no force moves them).
+        const double inv_m = p.inv_mass[i] + p.inv_mass[j];
+        g.m_eff = inv_m > 0.0 ? 1.0 / inv_m : p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
+        g.inertia_i = p.inertia[i];
+        g.inertia_j = p.inertia[j];
+        g.omega_i = p.omega[i];
+        g.omega_j = p.omega[j];
+        g.v_contact = (p.vel[i] - cross(p.omega[i], g.n) * g.lever_i) -
+                      (p.vel[j] + cross(p.omega[j], g.n) * g.lever_j);
+        g.v_damp = (p.vel_pred[i] - cross(p.omega_pred[i], g.n) * g.lever_i) -
+                   (p.vel_pred[j] + cross(p.omega_pred[j], g.n) * g.lever_j);
+        const ContactResult r = contact_law<NM, RM>(g, m.pair(p.material[i], p.material[j]), h, dt);
+        if (out) (*out)[k] = r;
+        add_pair(p.force.data(), p.torque.data(), pl, i, j, k, i1, r.force_i, r.torque_i,
+                 r.torque_j);
+      }
+  }
+}
+
+void pair_forces_scalar_all(const Model& m, State& s, std::vector<ContactResult>* out) {
+  with_contact_models(m.normal, m.rolling, [&]<NormalModel NM, RollingModel RM>() {
+    pair_forces_scalar<NM, RM>(m, s, out);
+  });
 }
 
 }  // namespace
@@ -193,19 +220,63 @@ const char* pair_kernel_name(PairKernel kernel) {
   return "?";
 }
 
-void pair_forces(const Model& m, State& s, PairKernel kernel) {
+void pair_forces(const Model& m, State& s, PairKernel kernel, std::vector<ContactResult>* out) {
   if (kernel == PairKernel::block) kernel = best_pair_kernel();
   switch (kernel) {
     case PairKernel::scalar:
-      return pair_forces_scalar_all(m, s);
+      return pair_forces_scalar_all(m, s, out);
 #if PDEM_PAIR_MULTI_ISA
     case PairKernel::block_x86_64_v4:
-      return isa_v4::pair_forces_blocks(m, s);
+      return isa_v4::pair_forces_blocks(m, s, out);
     case PairKernel::block_x86_64_v3:
-      return isa_v3::pair_forces_blocks(m, s);
+      return isa_v3::pair_forces_blocks(m, s, out);
 #endif
     default:
-      return isa_baseline::pair_forces_blocks(m, s);
+      return isa_baseline::pair_forces_blocks(m, s, out);
+  }
+}
+
+void index_pair_chunks(PairList& pl, std::size_t n) {
+  pl.chunk = pair_chunk_size(n);
+  pl.deferred.assign(pl.j.size(), DeferredForce{});
+  pl.cross_begin.assign(n + 1, 0);
+  const auto nu = static_cast<std::uint32_t>(n);
+  // Rows ascend in j: a row's cross pairs are its tail from the first j past the chunk's end.
+  std::vector<std::uint32_t>& tail = pl.cross_pair;  // first cross pair of each row, for now
+  tail.resize(n);
+  for (std::uint32_t i0 = 0; i0 < nu; i0 += pl.chunk) {
+    const std::uint32_t end = std::min(nu, i0 + pl.chunk);
+    for (std::uint32_t i = i0; i < end; ++i) {
+      std::uint32_t k = pl.begin[i + 1];
+      while (k > pl.begin[i] && pl.j[k - 1] >= end) --k;
+      tail[i] = k;
+      for (std::uint32_t q = k; q < pl.begin[i + 1]; ++q) pl.cross_begin[pl.j[q] + 1] += 1;
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) pl.cross_begin[i + 1] += pl.cross_begin[i];
+  std::vector<std::uint32_t> fill(pl.cross_begin.begin(), pl.cross_begin.end() - 1);
+  std::vector<std::uint32_t> cross(pl.cross_begin[n]);
+  for (std::uint32_t i = 0; i < nu; ++i)
+    for (std::uint32_t k = tail[i]; k < pl.begin[i + 1]; ++k) cross[fill[pl.j[k]]++] = k;
+  pl.cross_pair.swap(cross);
+}
+
+void add_deferred_forces(State& s) {
+  Particles& p = s.p;
+  const PairList& pl = s.pairs;
+  const long n = static_cast<long>(p.size());
+#pragma omp parallel for schedule(static) if (n > k_parallel_min)
+  for (long i = 0; i < n; ++i) {
+    const std::uint32_t r0 = pl.cross_begin[i], r1 = pl.cross_begin[i + 1];
+    if (r0 == r1) continue;
+    Vec3 f = p.force[i], t = p.torque[i];
+    for (std::uint32_t r = r0; r < r1; ++r) {
+      const DeferredForce& c = pl.deferred[pl.cross_pair[r]];
+      f -= c.force_i;
+      t += c.torque_j;
+    }
+    p.force[i] = f;
+    p.torque[i] = t;
   }
 }
 

@@ -1,5 +1,8 @@
-// Particle-pair forces: every pair of the neighbour list gets this step's result in its own slot.
+// Particle-pair forces: each pair of the neighbour list adds its result to its two particles, in
+// an order that does not depend on the thread count (core/state.hpp, PairList).
 #pragma once
+
+#include <vector>
 
 #include "core/model.hpp"
 #include "core/state.hpp"
@@ -18,6 +21,16 @@ bool pair_kernel_supported(PairKernel kernel);
 PairKernel best_pair_kernel();
 const char* pair_kernel_name(PairKernel kernel);
 
-void pair_forces(const Model& model, State& state, PairKernel kernel = PairKernel::block);
+// Adds every pair's force and torques to the particles' (which hold the wall forces), except the
+// j shares of pairs crossing chunks: those wait for add_deferred_forces(). `per_pair`, when given
+// (npair, zeroed), receives each evaluated pair's result (the tests compare kernels with it).
+void pair_forces(const Model& model, State& state, PairKernel kernel = PairKernel::block,
+                 std::vector<ContactResult>* per_pair = nullptr);
+
+// The j shares of the pairs crossing chunks, each particle's in ascending pair order.
+void add_deferred_forces(State& state);
+
+// Chunk size, zeroed deferred slots and the cross-chunk index of a freshly built pair list.
+void index_pair_chunks(PairList& pairs, std::size_t n);
 
 }  // namespace pdem

@@ -12,21 +12,23 @@
 namespace pdem {
 
 // X(type, name, comment): one line per per-particle field (shape: n).
-#define PDEM_PARTICLE_FIELDS(X)                                \
-  X(std::uint32_t, id, "unique id, never reused")              \
-  X(std::uint16_t, material, "index into Model::materials")    \
-  X(std::uint8_t, flags, "k_fixed and k_removed bits")         \
-  X(std::int32_t, size_class, "feed size class, -1 when none") \
-  X(double, radius, "m")                                       \
-  X(double, mass, "kg")                                        \
-  X(double, inv_mass, "1/kg, 0 for kinematic particles")       \
-  X(double, inertia, "moment of inertia 2/5 m r^2")            \
-  X(double, inv_inertia, "0 for kinematic particles")          \
-  X(Vec3, pos, "m")                                            \
-  X(Vec3, vel, "m/s")                                          \
-  X(Vec3, omega, "rad/s")                                      \
-  X(Vec3, force, "N, total of the last force evaluation")      \
-  X(Vec3, torque, "N m")                                       \
+#define PDEM_PARTICLE_FIELDS(X)                                      \
+  X(std::uint32_t, id, "unique id, never reused")                    \
+  X(std::uint16_t, material, "index into Model::materials")          \
+  X(std::uint8_t, flags, "k_fixed and k_removed bits")               \
+  X(std::int32_t, size_class, "feed size class, -1 when none")       \
+  X(double, radius, "m")                                             \
+  X(double, mass, "kg")                                              \
+  X(double, inv_mass, "1/kg, 0 for kinematic particles")             \
+  X(double, inertia, "moment of inertia 2/5 m r^2")                  \
+  X(double, inv_inertia, "0 for kinematic particles")                \
+  X(Vec3, pos, "m")                                                  \
+  X(Vec3, vel, "m/s")                                                \
+  X(Vec3, omega, "rad/s")                                            \
+  X(Vec3, force, "N, total of the last force evaluation")            \
+  X(Vec3, torque, "N m")                                             \
+  X(Vec3, vel_pred, "m/s, predicted at the force's time (dashpots)") \
+  X(Vec3, omega_pred, "rad/s, predicted at the force's time")        \
   X(Vec3, pos_at_rebuild, "position when the neighbour list was last built")
 
 // Bits of Particles::flags.

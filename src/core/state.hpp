@@ -17,16 +17,36 @@ inline constexpr long k_parallel_min = 256;
 
 inline constexpr std::uint32_t k_no_index = 0xffffffffu;
 
-// Half neighbour list (i < j in the current particle order) in CSR by i, with the contact memory
-// and this step's result of every pair in its own slot (no atomics on force sums).
-struct PairList {
-  std::vector<std::uint32_t> begin;      // (n + 1) first pair of particle i
-  std::vector<std::uint32_t> j;          // (npair) partner of the pair
-  std::vector<ContactHistory> history;   // (npair)
-  std::vector<ContactResult> result;     // (npair) this step's force and torques
-  std::vector<std::uint32_t> rev_begin;  // (n + 1) pairs in which particle is the j side
-  std::vector<std::uint32_t> rev_pair;   // (npair) pair indices grouped by j, ascending
+// What a pair hands its j particle when j sits in a later chunk than i (see PairList).
+struct DeferredForce {
+  Vec3 force_i;   // force on i (j gets the opposite)
+  Vec3 torque_j;  // torque on j
 };
+
+// Half neighbour list (i < j in the current particle order) in CSR by i, with the contact memory
+// of every pair in its own slot.
+//
+// Forces are summed without a per-pair result array and in an order that does not depend on the
+// thread count: the particles are cut into chunks of `chunk` consecutive indices (a function of n
+// only). A chunk's rows are evaluated by one thread in pair order, and each pair adds its result
+// straight to i and, when j is in the same chunk, to j. A pair whose j is in a later chunk leaves
+// j's share in `deferred` (its own slot, zero whenever the pair has no memory), and j adds those
+// after all chunks, in ascending pair order (`cross_begin`, `cross_pair`).
+struct PairList {
+  std::vector<std::uint32_t> begin;        // (n + 1) first pair of particle i
+  std::vector<std::uint32_t> j;            // (npair) partner of the pair
+  std::vector<ContactHistory> history;     // (npair)
+  std::vector<DeferredForce> deferred;     // (npair) used by pairs crossing chunks only
+  std::vector<std::uint32_t> cross_begin;  // (n + 1) cross-chunk pairs in which particle is j
+  std::vector<std::uint32_t> cross_pair;   // (ncross) their pair indices, ascending per particle
+  std::uint32_t chunk = 1;                 // particles per chunk
+};
+
+// The chunk size for n particles: at least 512, and about 32 chunks for the threads to share.
+inline std::uint32_t pair_chunk_size(std::size_t n) {
+  const std::size_t c = (n + 31) / 32;
+  return static_cast<std::uint32_t>(c < 512 ? 512 : c);
+}
 
 // Candidate wall contacts of each particle, CSR by particle, with their memory.
 struct WallList {

@@ -67,9 +67,9 @@ void wall_forces_impl(const Model& m, State& s) {
         p.torque[i] = Vec3{};
         continue;
       }
-      // Velocities predicted at the force's time for the dashpots (read before force[i] is reset).
-      const Vec3 v_pred = p.vel[i] + p.force[i] * (0.5 * dt * p.inv_mass[i]);
-      const Vec3 w_pred = p.omega[i] + p.torque[i] * (0.5 * dt * p.inv_inertia[i]);
+      // Velocities predicted at the force's time for the dashpots.
+      const Vec3 v_pred = p.vel_pred[i];
+      const Vec3 w_pred = p.omega_pred[i];
       Vec3 f = m.gravity * p.mass[i];
       Vec3 t;
       const double ri = p.radius[i];
@@ -134,43 +134,50 @@ void wall_forces_impl(const Model& m, State& s) {
   }
 }
 
-// Pair and wall forces with the law combination chosen once, outside the loops.
+// Wall forces (with gravity) set each particle's force and torque, then the pairs add theirs
+// (core/state.hpp, PairList: chunk by chunk), then the pairs crossing chunks add their j shares.
 void compute_contacts(const Model& m, State& s) {
   {
-    PhaseTimer pt(s, k_pair_forces);
-    pair_forces(m, s);
+    PhaseTimer pt(s, k_wall_forces);
+    with_contact_models(m.normal, m.rolling,
+                        [&]<NormalModel NM, RollingModel RM>() { wall_forces_impl<NM, RM>(m, s); });
   }
-  PhaseTimer pt(s, k_wall_forces);
-  with_contact_models(m.normal, m.rolling,
-                      [&]<NormalModel NM, RollingModel RM>() { wall_forces_impl<NM, RM>(m, s); });
-}
-
-// Each particle adds its pairs' results in list order: first as i, then as j.
-void gather(State& s) {
-  Particles& p = s.p;
-  const PairList& pl = s.pairs;
-  const long n = static_cast<long>(p.size());
-#pragma omp parallel for schedule(static) if (n > k_parallel_min)
-  for (long i = 0; i < n; ++i) {
-    Vec3 f = p.force[i], t = p.torque[i];
-    for (std::uint32_t k = pl.begin[i]; k < pl.begin[i + 1]; ++k) {
-      f += pl.result[k].force_i;
-      t += pl.result[k].torque_i;
-    }
-    for (std::uint32_t r = pl.rev_begin[i]; r < pl.rev_begin[i + 1]; ++r) {
-      const ContactResult& c = pl.result[pl.rev_pair[r]];
-      f -= c.force_i;
-      t += c.torque_j;
-    }
-    p.force[i] = f;
-    p.torque[i] = t;
-  }
+  PhaseTimer pt(s, k_pair_forces);
+  pair_forces(m, s);
 }
 
 void evaluate_forces(const Model& m, State& s) {
   compute_contacts(m, s);
   PhaseTimer pt(s, k_gather);
-  gather(s);
+  add_deferred_forces(s);
+}
+
+// The first half-kick, which also predicts the velocities at the coming force evaluation's time
+// for the dashpots: half a step on from the half-step velocities with the same force.
+void half_kick_predict(const Model& m, State& s) {
+  Particles& p = s.p;
+  const double h = 0.5 * m.dt;
+  const long n = static_cast<long>(p.size());
+#pragma omp parallel for schedule(static) if (n > k_parallel_min)
+  for (long i = 0; i < n; ++i) {
+    const Vec3 dv = p.force[i] * (h * p.inv_mass[i]);
+    const Vec3 dw = p.torque[i] * (h * p.inv_inertia[i]);
+    const Vec3 v = p.vel[i] + dv, w = p.omega[i] + dw;
+    p.vel[i] = v;
+    p.omega[i] = w;
+    p.vel_pred[i] = v + dv;
+    p.omega_pred[i] = w + dw;
+  }
+}
+
+// The same prediction alone (before the first force evaluation).
+void predict(const Model& m, State& s) {
+  Particles& p = s.p;
+  const double h = 0.5 * m.dt;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.vel_pred[i] = p.vel[i] + p.force[i] * (h * p.inv_mass[i]);
+    p.omega_pred[i] = p.omega[i] + p.torque[i] * (h * p.inv_inertia[i]);
+  }
 }
 
 void half_kick(const Model& m, State& s) {
@@ -354,13 +361,14 @@ void initialize(const Model& m, State& s) {
     PhaseTimer pt(s, k_rebuild);
     rebuild_neighbours(m, s);
   }
+  predict(m, s);
   evaluate_forces(m, s);
 }
 
 void step(const Model& m, State& s) {
   {
     PhaseTimer pt(s, k_integrate);
-    half_kick(m, s);
+    half_kick_predict(m, s);
     drift_and_sense(m, s);
   }
   s.step += 1;
@@ -395,8 +403,8 @@ std::size_t engine_bytes(const State& s) {
   PDEM_PARTICLE_FIELDS(PDEM_BYTES)
 #undef PDEM_BYTES
   const PairList& pl = s.pairs;
-  b += bytes_of(pl.begin) + bytes_of(pl.j) + bytes_of(pl.history) + bytes_of(pl.result) +
-       bytes_of(pl.rev_begin) + bytes_of(pl.rev_pair);
+  b += bytes_of(pl.begin) + bytes_of(pl.j) + bytes_of(pl.history) + bytes_of(pl.deferred) +
+       bytes_of(pl.cross_begin) + bytes_of(pl.cross_pair);
   b += bytes_of(s.walls.begin) + bytes_of(s.walls.elem) + bytes_of(s.walls.history);
   b += bytes_of(s.grid.first) + bytes_of(s.grid.last) + bytes_of(s.grid.occupied);
   b += bytes_of(s.index_of_id) + bytes_of(s.scratch_order) + bytes_of(s.scratch_sort) +

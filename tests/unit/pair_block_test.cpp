@@ -5,6 +5,8 @@
 // without cohesion, seeds that need the closed form.
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <random>
@@ -65,8 +67,10 @@ Coverage compare(NormalModel nm, RollingModel rm, bool periodic, std::uint32_t s
     add_particle(m, s, pi);
   }
   for (std::size_t i = 0; i < s.p.size(); ++i) {
-    s.p.force[i] = vec(0.05);
+    s.p.force[i] = vec(0.05);  // as the wall forces leave them
     s.p.torque[i] = vec(1e-5);
+    s.p.vel_pred[i] = s.p.vel[i] + vec(0.01);
+    s.p.omega_pred[i] = s.p.omega[i] + vec(1.0);
     if (u(rng) < 0.02) {
       s.p.flags[i] |= k_removed;  // as drift_and_sense() does
       s.removed_pending += 1;
@@ -97,16 +101,50 @@ Coverage compare(NormalModel nm, RollingModel rm, bool periodic, std::uint32_t s
     }
   }
   pl.begin[n] = static_cast<std::uint32_t>(pl.j.size());
-  pl.result.assign(pl.j.size(), ContactResult{});
+  index_pair_chunks(pl, n);
   EXPECT_GT(pl.j.size(), 1000u);
+  EXPECT_GT(pl.cross_pair.size(), 20u);  // two chunks: some pairs cross
 
+  const std::vector<Vec3> force0 = s.p.force, torque0 = s.p.torque;
   State ref = s;
-  pair_forces(m, ref, PairKernel::scalar);
-  pair_forces(m, s, kernel);
+  std::vector<ContactResult> res_ref(pl.j.size()), res(pl.j.size());
+  pair_forces(m, ref, PairKernel::scalar, &res_ref);
+  add_deferred_forces(ref);
+  pair_forces(m, s, kernel, &res);
+  add_deferred_forces(s);
   Coverage cov;
+  // Each particle's sums: the same bits from both, and (the order aside) what its pairs' results
+  // add up to, summed here independently in long double.
+  std::vector<std::array<long double, 3>> fsum(n), tsum(n);
+  std::vector<double> fscale(n, 0.0), tscale(n, 0.0);
+  auto add = [](std::array<long double, 3>& acc, double& scale, const Vec3& v, double sign) {
+    for (int a = 0; a < 3; ++a) acc[a] += sign * static_cast<long double>(v[a]);
+    scale += std::fabs(v.x) + std::fabs(v.y) + std::fabs(v.z);
+  };
+  for (std::uint32_t i = 0; i < n; ++i)
+    for (std::uint32_t k = pl.begin[i]; k < pl.begin[i + 1]; ++k) {
+      add(fsum[i], fscale[i], res_ref[k].force_i, 1.0);
+      add(fsum[pl.j[k]], fscale[pl.j[k]], res_ref[k].force_i, -1.0);
+      add(tsum[i], tscale[i], res_ref[k].torque_i, 1.0);
+      add(tsum[pl.j[k]], tscale[pl.j[k]], res_ref[k].torque_j, 1.0);
+    }
+  int sum_mismatches = 0, sum_wrong = 0;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    if (!same_bits(ref.p.force[i], s.p.force[i]) || !same_bits(ref.p.torque[i], s.p.torque[i]))
+      ++sum_mismatches;
+    for (int a = 0; a < 3; ++a) {
+      const long double df = ref.p.force[i][a] - force0[i][a] - fsum[i][a];
+      const long double dt = ref.p.torque[i][a] - torque0[i][a] - tsum[i][a];
+      if (std::fabs(static_cast<double>(df)) > 1e-13 * (fscale[i] + std::fabs(force0[i][a])) ||
+          std::fabs(static_cast<double>(dt)) > 1e-13 * (tscale[i] + std::fabs(torque0[i][a])))
+        ++sum_wrong;
+    }
+  }
+  EXPECT_EQ(sum_mismatches, 0) << "particles whose force sums differ from the scalar path's";
+  EXPECT_EQ(sum_wrong, 0) << "force sums that are not the sums of their pairs' results";
   for (std::size_t k = 0; k < pl.j.size(); ++k) {
-    const ContactResult& a = ref.pairs.result[k];
-    const ContactResult& b = s.pairs.result[k];
+    const ContactResult& a = res_ref[k];
+    const ContactResult& b = res[k];
     const ContactHistory& ha = ref.pairs.history[k];
     const ContactHistory& hb = s.pairs.history[k];
     const bool result_same = same_bits(a.force_i, b.force_i) && same_bits(a.torque_i, b.torque_i) &&
