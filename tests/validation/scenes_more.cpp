@@ -869,34 +869,48 @@ TEST(scenes_more, periodic_slice_and_doubled_slice_flow_alike) {
   const std::vector<Vec3> base = bumpy_base(lx, wy, rng);
   std::vector<double> radii(344);
   for (double& r : radii) r = 0.5 * k_flow_d * (0.75 + 0.5 * uniform_open01(rng));
-  // The two runs side by side, one thread each (results do not depend on the thread count).
-  SliceStats one, two;
+  // Two realisations of each width (other placements), two runs side by side, one thread each
+  // (results do not depend on the thread count).
+  SliceStats one_a, one_b, two_a, two_b;
   const int threads = omp_get_max_threads();
   std::thread other([&] {
     omp_set_num_threads(1);
-    two = run_slice(lx, wy, 2, base, radii, 12);
+    two_a = run_slice(lx, wy, 2, base, radii, 12);
+    two_b = run_slice(lx, wy, 2, base, radii, 14);
   });
   omp_set_num_threads(1);
-  one = run_slice(lx, wy, 1, base, radii, 11);
+  one_a = run_slice(lx, wy, 1, base, radii, 11);
+  one_b = run_slice(lx, wy, 1, base, radii, 13);
   other.join();
   omp_set_num_threads(threads);
 
-  EXPECT_EQ(one.lost + two.lost, 0u);
-  EXPECT_NEAR(two.mass_per_area, one.mass_per_area, 1e-9 * one.mass_per_area);
+  EXPECT_EQ(one_a.lost + one_b.lost + two_a.lost + two_b.lost, 0u);
+  EXPECT_NEAR(two_a.mass_per_area, one_a.mass_per_area, 1e-9 * one_a.mass_per_area);
   // Flowing, well above the error (a layer that stopped or barely creeps fails here).
   const double scale = std::sqrt(k_g * k_flow_d);  // 0.34 m/s
-  for (const SliceStats* st : {&one, &two}) {
+  for (const SliceStats* st : {&one_a, &one_b, &two_a, &two_b}) {
     EXPECT_GT(st->u, 0.3 * scale);
     EXPECT_GT(st->u, 10.0 * st->u_se);
   }
-  // Per-width statistics agree within three combined standard errors.
-  EXPECT_LT(std::fabs(two.u - one.u), 3.0 * std::hypot(one.u_se, two.u_se))
-      << "mean velocity " << one.u << " +- " << one.u_se << " vs " << two.u << " +- " << two.u_se;
-  EXPECT_LT(std::fabs(two.q - one.q), 3.0 * std::hypot(one.q_se, two.q_se))
-      << "mass flow per width " << one.q << " +- " << one.q_se << " vs " << two.q << " +- "
-      << two.q_se;
-  RecordProperty("u_slice", std::to_string(one.u) + " +- " + std::to_string(one.u_se));
-  RecordProperty("u_double", std::to_string(two.u) + " +- " + std::to_string(two.u_se));
+  // Per-width statistics agree within three standard errors of the difference of the two
+  // widths' means. The six batch means of one run are correlated: over twelve pairs of runs
+  // (placement seeds 13 to 24, 2026-12-15) the difference u_double - u_slice scattered with a
+  // standard deviation of 0.054 m/s, twice the 0.027 m/s its batch-means errors claimed (a test at
+  // three of those failed one time in eight). So each width's error is twice its batch-means error,
+  // over the square root of its two realisations.
+  auto mean2 = [](double a, double b) { return 0.5 * (a + b); };
+  // The mean of two has the error hypot(a, b) / 2; twice that is hypot(a, b).
+  auto err2 = [](double a, double b) { return std::hypot(a, b); };
+  const double u1 = mean2(one_a.u, one_b.u), u2 = mean2(two_a.u, two_b.u);
+  const double q1 = mean2(one_a.q, one_b.q), q2 = mean2(two_a.q, two_b.q);
+  const double u1_se = err2(one_a.u_se, one_b.u_se), u2_se = err2(two_a.u_se, two_b.u_se);
+  const double q1_se = err2(one_a.q_se, one_b.q_se), q2_se = err2(two_a.q_se, two_b.q_se);
+  EXPECT_LT(std::fabs(u2 - u1), 3.0 * std::hypot(u1_se, u2_se))
+      << "mean velocity " << u1 << " +- " << u1_se << " vs " << u2 << " +- " << u2_se;
+  EXPECT_LT(std::fabs(q2 - q1), 3.0 * std::hypot(q1_se, q2_se))
+      << "mass flow per width " << q1 << " +- " << q1_se << " vs " << q2 << " +- " << q2_se;
+  RecordProperty("u_slice", std::to_string(u1) + " +- " + std::to_string(u1_se));
+  RecordProperty("u_double", std::to_string(u2) + " +- " + std::to_string(u2_se));
 }
 
 }  // namespace
