@@ -30,7 +30,16 @@ std::array<int, 3> cell3(const CellGrid& g, const Vec3& x) {
 }
 
 std::size_t linear(const CellGrid& g, int cx, int cy, int cz) {
-  return (static_cast<std::size_t>(cz) * g.ny + cy) * g.nx + cx;
+  return static_cast<std::size_t>(cx) * g.stride[0] + static_cast<std::size_t>(cy) * g.stride[1] +
+         static_cast<std::size_t>(cz) * g.stride[2];
+}
+
+// The axes from fastest to slowest in the cell numbering: fewest cells first (ties: x, y, z).
+std::array<int, 3> axis_order(const CellGrid& g) {
+  const int dims[3] = {g.nx, g.ny, g.nz};
+  std::array<int, 3> ax{0, 1, 2};
+  std::stable_sort(ax.begin(), ax.end(), [&](int a, int b) { return dims[a] < dims[b]; });
+  return ax;
 }
 
 // Cells at least `cell` wide along each axis, tiling the domain exactly (a periodic axis needs a
@@ -50,6 +59,11 @@ void size_grid(const Model& m, double cell, std::size_t n, CellGrid& g) {
     cell *= 1.25;
   }
   g.inv_cell = {g.nx / ext.x, g.ny / ext.y, g.nz / ext.z};
+  const int dims[3] = {g.nx, g.ny, g.nz};
+  const std::array<int, 3> ax = axis_order(g);
+  g.stride[ax[0]] = 1;
+  g.stride[ax[1]] = static_cast<std::size_t>(dims[ax[0]]);
+  g.stride[ax[2]] = static_cast<std::size_t>(dims[ax[0]]) * static_cast<std::size_t>(dims[ax[1]]);
 }
 
 // Stable sort of 0..key.size()-1 by key (LSD radix, 11-bit digits): the order a stable counting
@@ -323,6 +337,7 @@ void rebuild_neighbours(const Model& model, State& s) {
     const Vec3 w{1.0 / grid.inv_cell[0], 1.0 / grid.inv_cell[1], 1.0 / grid.inv_cell[2]};
     const std::uint32_t* cfirst = grid.first.data();
     const std::uint32_t* clast = grid.last.data();
+    const std::array<int, 3> ax = axis_order(grid);
 #pragma omp parallel for schedule(dynamic, 1) if (nchunk > 1)
     for (long ch = 0; ch < nchunk; ++ch) {
       // The chunk's rows: buf is storage (never shrunk), m its length. Every candidate is
@@ -348,24 +363,47 @@ void rebuild_neighbours(const Model& model, State& s) {
         const std::size_t ci = cell_sorted[i];
         if (ci != own) {
           own = ci;
-          const auto nx = static_cast<std::size_t>(grid.nx), ny = static_cast<std::size_t>(grid.ny);
-          cx = static_cast<int>(ci % nx);
-          cy = static_cast<int>(ci / nx % ny);
-          cz = static_cast<int>(ci / (nx * ny));
+          cx = static_cast<int>(ci / grid.stride[0] % static_cast<std::size_t>(grid.nx));
+          cy = static_cast<int>(ci / grid.stride[1] % static_cast<std::size_t>(grid.ny));
+          cz = static_cast<int>(ci / grid.stride[2] % static_cast<std::size_t>(grid.nz));
           xs = axis_cells(cx, grid.nx, model.periodic[0], len.x);
           ys = axis_cells(cy, grid.ny, model.periodic[1], len.y);
           zs = axis_cells(cz, grid.nz, model.periodic[2], len.z);
-          nseg = 0;
-          for (int a = 0; a < zs.n; ++a)
-            for (int b = 0; b < ys.n; ++b) {
-              const std::size_t base = linear(grid, 0, ys.cell[b], zs.cell[a]);
-              for (int q = 0; q < xs.n; ++q) {
-                const std::size_t cell = base + static_cast<std::size_t>(xs.cell[q]);
-                if (cell < own || cfirst[cell] == clast[cell]) continue;  // before i, or empty
-                seg[nseg++] = {cfirst[cell], clast[cell], xs.shift[q], ys.shift[b],
-                               zs.shift[a],  q,           b,           a};
-              }
+          // Slowest axis outermost, so the cells come in ascending order. Each axis's part of
+          // a cell: its index offset, its shift and gap index (zero on the other axes).
+          struct Term {
+            std::size_t off;
+            double sx, sy, sz;
+            int qx, qy, qz;
+          };
+          Term t[3][3];
+          int nt[3];
+          const AxisCells* acs[3] = {&xs, &ys, &zs};
+          for (int sl = 0; sl < 3; ++sl) {
+            const int a = ax[static_cast<std::size_t>(sl)];
+            const AxisCells& ac = *acs[a];
+            nt[sl] = ac.n;
+            for (int v = 0; v < ac.n; ++v) {
+              Term& tm = t[sl][v];
+              tm = Term{
+                  static_cast<std::size_t>(ac.cell[v]) * grid.stride[a], 0.0, 0.0, 0.0, 0, 0, 0};
+              if (a == 0) tm.sx = ac.shift[v], tm.qx = v;
+              if (a == 1) tm.sy = ac.shift[v], tm.qy = v;
+              if (a == 2) tm.sz = ac.shift[v], tm.qz = v;
             }
+          }
+          nseg = 0;
+          for (int u2 = 0; u2 < nt[2]; ++u2)
+            for (int u1 = 0; u1 < nt[1]; ++u1)
+              for (int u0 = 0; u0 < nt[0]; ++u0) {
+                const Term &t0 = t[0][u0], &t1 = t[1][u1], &t2 = t[2][u2];
+                const std::size_t cell = t2.off + t1.off + t0.off;
+                if (cell < own || cfirst[cell] == clast[cell]) continue;  // before i, or empty
+                // (The shifts are 0 or +-L: the sums are exact.)
+                seg[nseg++] = {cfirst[cell],          clast[cell],           t0.sx + t1.sx + t2.sx,
+                               t0.sy + t1.sy + t2.sy, t0.sz + t1.sz + t2.sz, t0.qx + t1.qx + t2.qx,
+                               t0.qy + t1.qy + t2.qy, t0.qz + t1.qz + t2.qz};
+              }
         }
         const std::size_t row0 = m;
         const Sphere si = sp[i];

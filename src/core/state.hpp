@@ -68,15 +68,19 @@ struct Balance {
 };
 
 // The cell grid of the last rebuild (particles are sorted by it). Cells are boxes of
-// 1/inv_cell per axis; only those holding particles have first < last.
+// 1/inv_cell per axis; only those holding particles have first < last. Cells are numbered with
+// the axis of most cells slowest and the one of fewest fastest (stride): on a long screen the
+// cells across the deck at one place along it are neighbours in the numbering, and so are the
+// particles in them (and most pairs fall within one PairList chunk).
 struct CellGrid {
   Vec3 origin;
   std::array<double, 3> inv_cell{1.0, 1.0, 1.0};
   int nx = 1, ny = 1, nz = 1;
-  std::vector<std::uint32_t> first;     // (ncell) first particle of each cell
-  std::vector<std::uint32_t> last;      // (ncell) one past its last
-  std::vector<std::uint32_t> occupied;  // cells holding particles, ascending
-  std::size_t n_sorted = 0;             // particles covered; later ones were inserted since
+  std::array<std::size_t, 3> stride{1, 1, 1};  // cell index = sum of c[a] * stride[a]
+  std::vector<std::uint32_t> first;            // (ncell) first particle of each cell
+  std::vector<std::uint32_t> last;             // (ncell) one past its last
+  std::vector<std::uint32_t> occupied;         // cells holding particles, ascending
+  std::size_t n_sorted = 0;                    // particles covered; later ones were inserted since
 };
 
 // A particle's centre and radius side by side (the rebuild's candidate loop).
