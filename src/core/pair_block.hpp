@@ -18,7 +18,7 @@
 
 namespace pdem {
 
-inline constexpr int k_block_lanes = 32;
+inline constexpr int k_block_lanes = 16;
 
 // One block: inputs gathered per lane, outputs written back by the caller. The kernel that runs
 // over it is core/pair_block_kernel.inc.
@@ -59,6 +59,8 @@ struct PairBlock {
   alignas(64) double lever_i[k_block_lanes], lever_j[k_block_lanes], r_eff[k_block_lanes];
   alignas(64) double m_eff[k_block_lanes], radius[k_block_lanes], load[k_block_lanes];
   alignas(64) double fnorm[k_block_lanes], state[k_block_lanes];
+  alignas(64) double xi[3][k_block_lanes], vtd[3][k_block_lanes];  // spring, damping velocity
+  alignas(64) double rsm[k_block_lanes];                           // sqrt(S_n m*)
 };
 
 }  // namespace pdem

@@ -73,9 +73,12 @@ void gather_block(PairBlock& b, const Particles& p, const PairParams* table,
     b.root[l] = h.root;
     b.touching[l] = h.flags != 0 ? 1.0 : 0.0;
   }
+  // Most blocks have one pair type (one pellet material): every lane reads the same table entry.
+  bool uniform = true;
+  for (int l = 1; l < nl; ++l) uniform &= b.param[l] == b.param[0];
 #pragma omp simd
   for (int l = 0; l < nl; ++l) {
-    const PairParams& pp = table[b.param[l]];
+    const PairParams& pp = table[uniform ? b.param[0] : b.param[l]];
     b.e_star[l] = pp.e_star;
     b.g_star[l] = pp.g_star;
     b.mu_s[l] = pp.mu_s;
@@ -137,15 +140,17 @@ void evaluate_pair_block(PairBlock& b, double dt) {
     b.lever_i[l] = li;
     b.lever_j[l] = lj;
     const double inv_m = b.inv_m_i[l] + b.inv_m_j[l];
-    const double m_inv = 1.0 / inv_m;  // inf for two kinematic particles, then not used
-    const double m_mean = b.mass_i[l] * b.mass_j[l] / (b.mass_i[l] + b.mass_j[l]);
-    b.m_eff[l] = inv_m > 0.0 ? m_inv : m_mean;
+    b.m_eff[l] = 1.0 / inv_m;  // inf for two kinematic particles: replaced below
     if constexpr (NM == NormalModel::linear_cohesion) {
       const double r_i = b.ri[l], r_j = b.rj[l];
       const double xl = (b.d2[l] + r_i * r_i - r_j * r_j) * (0.5 * inv_dist);
       b.load[l] = clamp0(r_i * r_i - xl * xl);  // area_sq until the normal part
     }
   }
+  // Two kinematic particles: the mass mean (rare, so one by one).
+  for (int l = 0; l < nl; ++l)
+    if (!(b.inv_m_i[l] + b.inv_m_j[l] > 0.0))
+      b.m_eff[l] = b.mass_i[l] * b.mass_j[l] / (b.mass_i[l] + b.mass_j[l]);
   // Normal part: contact radius, elastic/cohesive force, friction load.
   if constexpr (NM == NormalModel::jkr) {
     // x = sqrt(a) from x^4 - cR x - R delta = 0 by jkr::root_newton from the last root, lane by
@@ -186,17 +191,28 @@ void evaluate_pair_block(PairBlock& b, double dt) {
     for (int l = 0; l < nl; ++l)
       if (b.active[l] > 0.0 && b.gamma[l] > 0.0 && (b.state[l] != 1.0 || b.root[l] == 0.0))
         b.root[l] = jkr::root_closed_form(b.jkr_c[l] * b.r_eff[l], b.r_eff[l] * b.overlap[l]);
+    // Lanes without cohesion take the Hertz radius; a block of cohesive pairs (the usual one)
+    // skips its square root.
+    bool any_hertz = false;
+    for (int l = 0; l < nl; ++l) any_hertz |= !(b.gamma[l] > 0.0);
+    if (any_hertz) {
+#pragma omp simd
+      for (int l = 0; l < nl; ++l) {
+        const double x = b.root[l];
+        const double a_hz = std::sqrt(b.r_eff[l] * b.overlap[l]);
+        b.radius[l] = b.gamma[l] > 0.0 ? x * x : a_hz;
+      }
+    } else {
+#pragma omp simd
+      for (int l = 0; l < nl; ++l) b.radius[l] = b.root[l] * b.root[l];
+    }
 #pragma omp simd
     for (int l = 0; l < nl; ++l) {
       const double e = b.e_star[l], r = b.r_eff[l];
       // The stored root is a float, as in the scalar law; the force uses the double.
       const double x = b.root[l];
-      const double a_jkr = x * x;
-      const double a_hz = std::sqrt(r * b.overlap[l]);
-      const bool coh = b.gamma[l] > 0.0;
-      const double a = coh ? a_jkr : a_hz;
+      const double a = b.radius[l];
       const double load = 4.0 * e * a * a * a / (3.0 * r);
-      b.radius[l] = a;
       b.load[l] = load;
       // 4 sqrt(pi gamma E*) a^{3/2} = 2 c E* a x; a Hertz lane has c = 0, so no select is needed
       // (one here keeps the compiler from vectorising the loop).
@@ -227,7 +243,9 @@ void evaluate_pair_block(PairBlock& b, double dt) {
       }
     }
   }
-  // Dashpots, tangential spring with Coulomb limit, torques, rolling resistance (contact_law).
+  // Dashpots, tangential spring with Coulomb limit, torques, rolling resistance (contact_law), in
+  // passes short enough that the out-of-order core overlaps the square roots and divisions of
+  // the block's vectors (one pass in all waited on each chain in turn).
   const double inv_dt = 1.0 / dt;
 #pragma omp simd
   for (int l = 0; l < nl; ++l) {
@@ -259,7 +277,7 @@ void evaluate_pair_block(PairBlock& b, double dt) {
     const double vn_d = vdx * nx + vdy * ny + vdz * nz;
     const double vtdx = vdx - nx * vn_d, vtdy = vdy - ny * vn_d, vtdz = vdz - nz * vn_d;
 
-    const double a = b.radius[l], load = b.load[l];
+    const double a = b.radius[l];
     double fn = b.fnorm[l];
     const double root_sn_m = std::sqrt(2.0 * b.e_star[l] * a * b.m_eff[l]);
     if constexpr (NM != NormalModel::hysteretic_spring) fn -= b.damp_n[l] * root_sn_m * vn_d;
@@ -273,9 +291,22 @@ void evaluate_pair_block(PairBlock& b, double dt) {
     xix = xi2 > 0.0 ? xix * keep : xix;
     xiy = xi2 > 0.0 ? xiy * keep : xiy;
     xiz = xi2 > 0.0 ? xiz * keep : xiz;
-    xix += vtx * dt;
-    xiy += vty * dt;
-    xiz += vtz * dt;
+    b.xi[0][l] = xix + vtx * dt;
+    b.xi[1][l] = xiy + vty * dt;
+    b.xi[2][l] = xiz + vtz * dt;
+    b.vtd[0][l] = vtdx;
+    b.vtd[1][l] = vtdy;
+    b.vtd[2][l] = vtdz;
+    b.fnorm[l] = fn;
+    b.rsm[l] = root_sn_m;
+  }
+#pragma omp simd
+  for (int l = 0; l < nl; ++l) {
+    const double nx = b.nx[l], ny = b.ny[l], nz = b.nz[l];
+    const double li = b.lever_i[l], lj = b.lever_j[l];
+    const double a = b.radius[l], load = b.load[l], fn = b.fnorm[l], root_sn_m = b.rsm[l];
+    const double xix = b.xi[0][l], xiy = b.xi[1][l], xiz = b.xi[2][l];
+    const double vtdx = b.vtd[0][l], vtdy = b.vtd[1][l], vtdz = b.vtd[2][l];
     const double st = 8.0 * b.g_star[l] * a;
     const double ct = b.damp_t_n[l] * root_sn_m;
     double ftx = xix * -st - vtdx * ct, fty = xiy * -st - vtdy * ct, ftz = xiz * -st - vtdz * ct;
@@ -286,9 +317,9 @@ void evaluate_pair_block(PairBlock& b, double dt) {
     ftx = slide ? ftx * scale : ftx;
     fty = slide ? fty * scale : fty;
     ftz = slide ? ftz * scale : ftz;
-    const double st_safe = st > 0.0 ? st : 1.0;
-    const double rx = st > 0.0 ? -ftx / st_safe : 0.0, ry = st > 0.0 ? -fty / st_safe : 0.0,
-                 rz = st > 0.0 ? -ftz / st_safe : 0.0;
+    const double inv_st = 1.0 / (st > 0.0 ? st : 1.0);
+    const double rx = st > 0.0 ? -ftx * inv_st : 0.0, ry = st > 0.0 ? -fty * inv_st : 0.0,
+                 rz = st > 0.0 ? -ftz * inv_st : 0.0;
     b.shear[0][l] = slide ? rx : xix;
     b.shear[1][l] = slide ? ry : xiy;
     b.shear[2][l] = slide ? rz : xiz;
@@ -298,84 +329,103 @@ void evaluate_pair_block(PairBlock& b, double dt) {
     b.force[2][l] = nz * fn + ftz;
     b.normal_force[l] = fn;
     const double cx = ny * ftz - nz * fty, cy = nz * ftx - nx * ftz, cz = nx * fty - ny * ftx;
-    double tix = cx * -li, tiy = cy * -li, tiz = cz * -li;
-    double tjx = cx * -lj, tjy = cy * -lj, tjz = cz * -lj;
+    const double tix = cx * -li, tiy = cy * -li, tiz = cz * -li;
+    const double tjx = cx * -lj, tjy = cy * -lj, tjz = cz * -lj;
 
-    if constexpr (RM == RollingModel::constant_torque) {
-      const double tq = b.mu_r[l] * load;
-      const bool rigid_j = !(b.in_j[l] > 0.0);
-      const double rix = rigid_j ? wix - wjx : wix, riy = rigid_j ? wiy - wjy : wiy,
-                   riz = rigid_j ? wiz - wjz : wiz;
-      const double wi2 = rix * rix + riy * riy + riz * riz;
-      const double ci = lesser(tq * li / std::sqrt(wi2 > 0.0 ? wi2 : 1.0), b.in_i[l] * inv_dt);
-      tix = wi2 > 0.0 ? tix - rix * ci : tix;
-      tiy = wi2 > 0.0 ? tiy - riy * ci : tiy;
-      tiz = wi2 > 0.0 ? tiz - riz * ci : tiz;
-      const double wj2 = wjx * wjx + wjy * wjy + wjz * wjz;
-      const double cj = lesser(tq * lj / std::sqrt(wj2 > 0.0 ? wj2 : 1.0), b.in_j[l] * inv_dt);
-      const bool use_j = !rigid_j && wj2 > 0.0;
-      tjx = use_j ? tjx - wjx * cj : tjx;
-      tjy = use_j ? tjy - wjy * cj : tjy;
-      tjz = use_j ? tjz - wjz * cj : tjz;
-    } else if constexpr (RM == RollingModel::rvd) {
-      const double dwx = wix - wjx, dwy = wiy - wjy, dwz = wiz - wjz;
-      const double dw_n = dwx * nx + dwy * ny + dwz * nz;
-      const double wrx = dwx - nx * dw_n, wry = dwy - ny * dw_n, wrz = dwz - nz * dw_n;
-      const double wr_len = std::sqrt(wrx * wrx + wry * wry + wrz * wrz);
-      const double ii = b.in_i[l], ij = b.in_j[l];
-      const double inertia = ij > 0.0 ? ii * ij / (ii + (ij > 0.0 ? ij : 1.0)) : ii;
-      const double t = lesser(b.mu_r[l] * load * b.r_eff[l], inertia * wr_len / dt);
-      const double f = t / (wr_len > 0.0 ? wr_len : 1.0);
-      const bool on = wr_len > 0.0;
-      const double tx = wrx * f, ty = wry * f, tz = wrz * f;
-      tix = on ? tix - tx : tix;
-      tiy = on ? tiy - ty : tiy;
-      tiz = on ? tiz - tz : tiz;
-      tjx = on ? tjx + tx : tjx;
-      tjy = on ? tjy + ty : tjy;
-      tjz = on ? tjz + tz : tjz;
-    } else if constexpr (RM == RollingModel::epsd) {
-      const double dwx = wix - wjx, dwy = wiy - wjy, dwz = wiz - wjz;
-      const double dw_n = dwx * nx + dwy * ny + dwz * nz;
-      const double wrx = dwx - nx * dw_n, wry = dwy - ny * dw_n, wrz = dwz - nz * dw_n;
-      const double sn = 2.0 * b.e_star[l] * a;
-      const double re = b.r_eff[l], mr = b.mu_r[l];
-      const double kr = 2.25 * sn * mr * mr * re * re;
-      const double ox = b.roll[0][l], oy = b.roll[1][l], oz = b.roll[2][l];
-      const double o_n = ox * nx + oy * ny + oz * nz;
-      const double kdt = kr * dt;
-      double mx = (ox - nx * o_n) - wrx * kdt, my = (oy - ny * o_n) - wry * kdt,
-             mz = (oz - nz * o_n) - wrz * kdt;
-      const double mmax = mr * load * re;
-      const double mlen = std::sqrt(mx * mx + my * my + mz * mz);
-      const bool yield = mlen > mmax;
-      const double ms = mmax / (yield ? mlen : 1.0);
-      const double me = b.m_eff[l];
-      const double ii = b.in_i[l] + me * li * li;
-      const double ij = b.in_j[l] > 0.0 ? b.in_j[l] + me * lj * lj : 0.0;
-      const double ir = ij > 0.0 ? ii * ij / (ii + ij) : ii;
-      const double cd = b.rolling_damping[l] * 2.0 * std::sqrt(ir * kr);
-      mx = yield ? mx * ms : mx;
-      my = yield ? my * ms : my;
-      mz = yield ? mz * ms : mz;
-      const double taux = yield ? mx : mx - wrx * cd, tauy = yield ? my : my - wry * cd,
-                   tauz = yield ? mz : mz - wrz * cd;
-      b.roll[0][l] = mx;
-      b.roll[1][l] = my;
-      b.roll[2][l] = mz;
-      tix += taux;
-      tiy += tauy;
-      tiz += tauz;
-      tjx -= taux;
-      tjy -= tauy;
-      tjz -= tauz;
-    }
     b.torque_i[0][l] = tix;
     b.torque_i[1][l] = tiy;
     b.torque_i[2][l] = tiz;
     b.torque_j[0][l] = tjx;
     b.torque_j[1][l] = tjy;
     b.torque_j[2][l] = tjz;
+  }
+  if constexpr (RM != RollingModel::none) {
+#pragma omp simd
+    for (int l = 0; l < nl; ++l) {
+      const double nx = b.nx[l], ny = b.ny[l], nz = b.nz[l];
+      const double li = b.lever_i[l], lj = b.lever_j[l];
+      const double a = b.radius[l], load = b.load[l];
+      (void)nx, (void)ny, (void)nz, (void)a, (void)lj;
+      const double wix = b.wi[0][l], wiy = b.wi[1][l], wiz = b.wi[2][l];
+      const double wjx = b.wj[0][l], wjy = b.wj[1][l], wjz = b.wj[2][l];
+      double tix = b.torque_i[0][l], tiy = b.torque_i[1][l], tiz = b.torque_i[2][l];
+      double tjx = b.torque_j[0][l], tjy = b.torque_j[1][l], tjz = b.torque_j[2][l];
+      if constexpr (RM == RollingModel::constant_torque) {
+        const double tq = b.mu_r[l] * load;
+        const bool rigid_j = !(b.in_j[l] > 0.0);
+        const double rix = rigid_j ? wix - wjx : wix, riy = rigid_j ? wiy - wjy : wiy,
+                     riz = rigid_j ? wiz - wjz : wiz;
+        const double wi2 = rix * rix + riy * riy + riz * riz;
+        const double ci = lesser(tq * li / std::sqrt(wi2 > 0.0 ? wi2 : 1.0), b.in_i[l] * inv_dt);
+        tix = wi2 > 0.0 ? tix - rix * ci : tix;
+        tiy = wi2 > 0.0 ? tiy - riy * ci : tiy;
+        tiz = wi2 > 0.0 ? tiz - riz * ci : tiz;
+        const double wj2 = wjx * wjx + wjy * wjy + wjz * wjz;
+        const double cj = lesser(tq * lj / std::sqrt(wj2 > 0.0 ? wj2 : 1.0), b.in_j[l] * inv_dt);
+        const bool use_j = !rigid_j && wj2 > 0.0;
+        tjx = use_j ? tjx - wjx * cj : tjx;
+        tjy = use_j ? tjy - wjy * cj : tjy;
+        tjz = use_j ? tjz - wjz * cj : tjz;
+      } else if constexpr (RM == RollingModel::rvd) {
+        const double dwx = wix - wjx, dwy = wiy - wjy, dwz = wiz - wjz;
+        const double dw_n = dwx * nx + dwy * ny + dwz * nz;
+        const double wrx = dwx - nx * dw_n, wry = dwy - ny * dw_n, wrz = dwz - nz * dw_n;
+        const double wr_len = std::sqrt(wrx * wrx + wry * wry + wrz * wrz);
+        const double ii = b.in_i[l], ij = b.in_j[l];
+        const double inertia = ij > 0.0 ? ii * ij / (ii + (ij > 0.0 ? ij : 1.0)) : ii;
+        const double t = lesser(b.mu_r[l] * load * b.r_eff[l], inertia * wr_len / dt);
+        const double f = t / (wr_len > 0.0 ? wr_len : 1.0);
+        const bool on = wr_len > 0.0;
+        const double tx = wrx * f, ty = wry * f, tz = wrz * f;
+        tix = on ? tix - tx : tix;
+        tiy = on ? tiy - ty : tiy;
+        tiz = on ? tiz - tz : tiz;
+        tjx = on ? tjx + tx : tjx;
+        tjy = on ? tjy + ty : tjy;
+        tjz = on ? tjz + tz : tjz;
+      } else if constexpr (RM == RollingModel::epsd) {
+        const double dwx = wix - wjx, dwy = wiy - wjy, dwz = wiz - wjz;
+        const double dw_n = dwx * nx + dwy * ny + dwz * nz;
+        const double wrx = dwx - nx * dw_n, wry = dwy - ny * dw_n, wrz = dwz - nz * dw_n;
+        const double sn = 2.0 * b.e_star[l] * a;
+        const double re = b.r_eff[l], mr = b.mu_r[l];
+        const double kr = 2.25 * sn * mr * mr * re * re;
+        const double ox = b.roll[0][l], oy = b.roll[1][l], oz = b.roll[2][l];
+        const double o_n = ox * nx + oy * ny + oz * nz;
+        const double kdt = kr * dt;
+        double mx = (ox - nx * o_n) - wrx * kdt, my = (oy - ny * o_n) - wry * kdt,
+               mz = (oz - nz * o_n) - wrz * kdt;
+        const double mmax = mr * load * re;
+        const double mlen = std::sqrt(mx * mx + my * my + mz * mz);
+        const bool yield = mlen > mmax;
+        const double ms = mmax / (yield ? mlen : 1.0);
+        const double me = b.m_eff[l];
+        const double ii = b.in_i[l] + me * li * li;
+        const double ij = b.in_j[l] > 0.0 ? b.in_j[l] + me * lj * lj : 0.0;
+        const double ir = ij > 0.0 ? ii * ij / (ii + ij) : ii;
+        const double cd = b.rolling_damping[l] * 2.0 * std::sqrt(ir * kr);
+        mx = yield ? mx * ms : mx;
+        my = yield ? my * ms : my;
+        mz = yield ? mz * ms : mz;
+        const double taux = yield ? mx : mx - wrx * cd, tauy = yield ? my : my - wry * cd,
+                     tauz = yield ? mz : mz - wrz * cd;
+        b.roll[0][l] = mx;
+        b.roll[1][l] = my;
+        b.roll[2][l] = mz;
+        tix += taux;
+        tiy += tauy;
+        tiz += tauz;
+        tjx -= taux;
+        tjy -= tauy;
+        tjz -= tauz;
+      }
+      b.torque_i[0][l] = tix;
+      b.torque_i[1][l] = tiy;
+      b.torque_i[2][l] = tiz;
+      b.torque_j[0][l] = tjx;
+      b.torque_j[1][l] = tjy;
+      b.torque_j[2][l] = tjz;
+    }
   }
 }
 

@@ -152,7 +152,8 @@ PDEM_HD inline ContactResult contact_law(const ContactGeometry& g, const PairPar
     // grows as sqrt(S_t) while the spring is rescaled as S_t: at the start of a sliding contact
     // the spring then points along the slip and the "friction" pushes the slip on (Chung & Ooi
     // test 6 with e = 0.5 lost 11 % of the Coulomb impulse, a pellet with e = 0.05 81 %).
-    xi = st > 0.0 ? -ft / st : Vec3{};
+    // (One division for the three components; the block kernel does the same.)
+    xi = st > 0.0 ? -ft * (1.0 / st) : Vec3{};
   }
   h.shear = xi;
 
