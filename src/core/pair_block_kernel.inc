@@ -1,7 +1,7 @@
 // The block kernel and the pair loop that feeds it (core/pair_block.hpp), written once and
 // compiled once per instruction set: core/pair_forces.cpp includes this file inside a namespace
 // named by PDEM_PAIR_ISA, under the matching target (no include guard on purpose). The
-// including file provides apart() and the headers.
+// including file provides the helpers (add_pair(), clear_pair()) and the headers.
 #ifndef PDEM_PAIR_ISA
 #error "define PDEM_PAIR_ISA (the namespace of this instantiation) before including this file"
 #endif
@@ -441,7 +441,6 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
   PairList& pl = s.pairs;
   const auto n = static_cast<std::uint32_t>(p.size());
   const double dt = m.dt;
-  const bool per = m.any_periodic();
   const auto nmat = static_cast<std::uint32_t>(m.nmat());
   const long nchunk = (n + pl.chunk - 1) / pl.chunk;
   Vec3* force = p.force.data();
@@ -474,17 +473,28 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
       }
       b.count = 0;
     };
-#pragma omp for schedule(dynamic, 1) nowait
-    for (long c = 0; c < nchunk; ++c) {
-      const auto i0 = static_cast<std::uint32_t>(c) * pl.chunk;
-      end = std::min(n, i0 + pl.chunk);
-      for (std::uint32_t i = i0; i < end; ++i) {
+    // The rows of particles i0..i1 - 1; the minimum image along the periodic axes in `k_mask`
+    // only (the same operations as apart() and Model::min_image).
+    const Vec3 len{m.period(0), m.period(1), m.period(2)};
+    auto rows = [&](auto mask_c, std::uint32_t i0, std::uint32_t i1) {
+      constexpr int k_mask = decltype(mask_c)::value;
+      auto wrap = [](double d, double l) {
+        return d > 0.5 * l ? d - l : (d < -0.5 * l ? d + l : d);
+      };
+      for (std::uint32_t i = i0; i < i1; ++i) {
         const std::uint32_t row = p.material[i] * nmat;
+        const Vec3 xi = p.pos[i];
+        const double ri = p.radius[i];
         for (std::uint32_t k = pl.begin[i]; k < pl.begin[i + 1]; ++k) {
           const std::uint32_t j = pl.j[k];
-          Vec3 d;
-          double d2 = 0.0;
-          if (apart(m, p, per, i, j, pl.history[k], d, d2)) continue;
+          const Vec3 xj = p.pos[j];
+          double dx = xi.x - xj.x, dy = xi.y - xj.y, dz = xi.z - xj.z;
+          if constexpr ((k_mask & 1) != 0) dx = wrap(dx, len.x);
+          if constexpr ((k_mask & 2) != 0) dy = wrap(dy, len.y);
+          if constexpr ((k_mask & 4) != 0) dz = wrap(dz, len.z);
+          const double d2 = dx * dx + dy * dy + dz * dz;
+          const double reach = ri + p.radius[j];
+          if (pl.history[k].flags == 0 && d2 > reach * reach * (1.0 + 1e-14)) continue;  // apart
           if (any_removed && ((p.flags[i] | p.flags[j]) & k_removed)) {
             clear_pair(pl, j, k, end, out);
             continue;
@@ -494,12 +504,44 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
           b.i[l] = i;
           b.j[l] = j;
           b.param[l] = row + p.material[j];
-          b.dx[l] = d.x;
-          b.dy[l] = d.y;
-          b.dz[l] = d.z;
+          b.dx[l] = dx;
+          b.dy[l] = dy;
+          b.dz[l] = dz;
           b.d2[l] = d2;
           if (++b.count == k_block_lanes) flush();
         }
+      }
+    };
+    const int mask = (m.periodic[0] ? 1 : 0) | (m.periodic[1] ? 2 : 0) | (m.periodic[2] ? 4 : 0);
+#pragma omp for schedule(dynamic, 1) nowait
+    for (long c = 0; c < nchunk; ++c) {
+      const auto i0 = static_cast<std::uint32_t>(c) * pl.chunk;
+      end = std::min(n, i0 + pl.chunk);
+      switch (mask) {
+        case 0:
+          rows(std::integral_constant<int, 0>{}, i0, end);
+          break;
+        case 1:
+          rows(std::integral_constant<int, 1>{}, i0, end);
+          break;
+        case 2:
+          rows(std::integral_constant<int, 2>{}, i0, end);
+          break;
+        case 3:
+          rows(std::integral_constant<int, 3>{}, i0, end);
+          break;
+        case 4:
+          rows(std::integral_constant<int, 4>{}, i0, end);
+          break;
+        case 5:
+          rows(std::integral_constant<int, 5>{}, i0, end);
+          break;
+        case 6:
+          rows(std::integral_constant<int, 6>{}, i0, end);
+          break;
+        default:
+          rows(std::integral_constant<int, 7>{}, i0, end);
+          break;
       }
       if (b.count > 0) flush();
     }
