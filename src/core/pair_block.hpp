@@ -60,7 +60,9 @@ struct PairBlock {
   alignas(64) double m_eff[k_block_lanes], radius[k_block_lanes], load[k_block_lanes];
   alignas(64) double fnorm[k_block_lanes], state[k_block_lanes];
   alignas(64) double xi[3][k_block_lanes], vtd[3][k_block_lanes];  // spring, damping velocity
-  alignas(64) double rsm[k_block_lanes];                           // sqrt(S_n m*)
+  alignas(64) double rsm[k_block_lanes];
+  alignas(
+      64) double fric[k_block_lanes];  // walls: 1 where the wall is frictionless // sqrt(S_n m*)
 };
 
 }  // namespace pdem

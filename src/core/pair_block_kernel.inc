@@ -9,8 +9,11 @@
 namespace pdem::PDEM_PAIR_ISA {
 
 // Gather what the law needs by index (vector gathers where the CPU has them), then settle which
-// contacts are on: the scalar law's decisions of classify(), here lane by lane.
-template <NormalModel NM, RollingModel RM>
+// contacts are on: the scalar law's decisions of classify(), here lane by lane. Wall contacts
+// (Wall): particle i against a wall whose hit the caller filled in (normal in nx..nz, distance in
+// dist, surface velocity in vj, angular velocity in wj, frictionless flag in fric), as
+// wall_forces_impl() hands them to contact_law().
+template <NormalModel NM, RollingModel RM, bool Wall = false>
 void gather_block(PairBlock& b, const Particles& p, const PairParams* table,
                   const ContactHistory* hist) {
   const int nl = b.count;
@@ -22,41 +25,64 @@ void gather_block(PairBlock& b, const Particles& p, const PairParams* table,
   const Vec3* omega = p.omega.data();
   const Vec3* vel_pred = p.vel_pred.data();
   const Vec3* omega_pred = p.omega_pred.data();
+  if constexpr (Wall) {
 #pragma omp simd
-  for (int l = 0; l < nl; ++l) {
-    const std::uint32_t i = b.i[l], j = b.j[l];
-    b.ri[l] = radius[i];
-    b.rj[l] = radius[j];
-    b.mass_i[l] = mass[i];
-    b.mass_j[l] = mass[j];
-    b.inv_m_i[l] = inv_mass[i];
-    b.inv_m_j[l] = inv_mass[j];
-    b.in_i[l] = inertia[i];
-    b.in_j[l] = inertia[j];
-    b.vi[0][l] = vel[i].x;
-    b.vi[1][l] = vel[i].y;
-    b.vi[2][l] = vel[i].z;
-    b.vj[0][l] = vel[j].x;
-    b.vj[1][l] = vel[j].y;
-    b.vj[2][l] = vel[j].z;
-    b.wi[0][l] = omega[i].x;
-    b.wi[1][l] = omega[i].y;
-    b.wi[2][l] = omega[i].z;
-    b.wj[0][l] = omega[j].x;
-    b.wj[1][l] = omega[j].y;
-    b.wj[2][l] = omega[j].z;
-    b.pvi[0][l] = vel_pred[i].x;
-    b.pvi[1][l] = vel_pred[i].y;
-    b.pvi[2][l] = vel_pred[i].z;
-    b.pvj[0][l] = vel_pred[j].x;
-    b.pvj[1][l] = vel_pred[j].y;
-    b.pvj[2][l] = vel_pred[j].z;
-    b.pwi[0][l] = omega_pred[i].x;
-    b.pwi[1][l] = omega_pred[i].y;
-    b.pwi[2][l] = omega_pred[i].z;
-    b.pwj[0][l] = omega_pred[j].x;
-    b.pwj[1][l] = omega_pred[j].y;
-    b.pwj[2][l] = omega_pred[j].z;
+    for (int l = 0; l < nl; ++l) {
+      const std::uint32_t i = b.i[l];
+      b.ri[l] = radius[i];
+      b.mass_i[l] = mass[i];
+      b.in_i[l] = inertia[i];
+      b.in_j[l] = 0.0;  // rigid
+      b.vi[0][l] = vel[i].x;
+      b.vi[1][l] = vel[i].y;
+      b.vi[2][l] = vel[i].z;
+      b.wi[0][l] = omega[i].x;
+      b.wi[1][l] = omega[i].y;
+      b.wi[2][l] = omega[i].z;
+      b.pvi[0][l] = vel_pred[i].x;
+      b.pvi[1][l] = vel_pred[i].y;
+      b.pvi[2][l] = vel_pred[i].z;
+      b.pwi[0][l] = omega_pred[i].x;
+      b.pwi[1][l] = omega_pred[i].y;
+      b.pwi[2][l] = omega_pred[i].z;
+    }
+  } else {
+#pragma omp simd
+    for (int l = 0; l < nl; ++l) {
+      const std::uint32_t i = b.i[l], j = b.j[l];
+      b.ri[l] = radius[i];
+      b.rj[l] = radius[j];
+      b.mass_i[l] = mass[i];
+      b.mass_j[l] = mass[j];
+      b.inv_m_i[l] = inv_mass[i];
+      b.inv_m_j[l] = inv_mass[j];
+      b.in_i[l] = inertia[i];
+      b.in_j[l] = inertia[j];
+      b.vi[0][l] = vel[i].x;
+      b.vi[1][l] = vel[i].y;
+      b.vi[2][l] = vel[i].z;
+      b.vj[0][l] = vel[j].x;
+      b.vj[1][l] = vel[j].y;
+      b.vj[2][l] = vel[j].z;
+      b.wi[0][l] = omega[i].x;
+      b.wi[1][l] = omega[i].y;
+      b.wi[2][l] = omega[i].z;
+      b.wj[0][l] = omega[j].x;
+      b.wj[1][l] = omega[j].y;
+      b.wj[2][l] = omega[j].z;
+      b.pvi[0][l] = vel_pred[i].x;
+      b.pvi[1][l] = vel_pred[i].y;
+      b.pvi[2][l] = vel_pred[i].z;
+      b.pvj[0][l] = vel_pred[j].x;
+      b.pvj[1][l] = vel_pred[j].y;
+      b.pvj[2][l] = vel_pred[j].z;
+      b.pwi[0][l] = omega_pred[i].x;
+      b.pwi[1][l] = omega_pred[i].y;
+      b.pwi[2][l] = omega_pred[i].z;
+      b.pwj[0][l] = omega_pred[j].x;
+      b.pwj[1][l] = omega_pred[j].y;
+      b.pwj[2][l] = omega_pred[j].z;
+    }
   }
 #pragma omp simd
   for (int l = 0; l < nl; ++l) {
@@ -94,12 +120,27 @@ void gather_block(PairBlock& b, const Particles& p, const PairParams* table,
     if constexpr (NM == NormalModel::linear_cohesion) b.cohesion[l] = pp.cohesion;
     if constexpr (RM == RollingModel::epsd) b.rolling_damping[l] = pp.rolling_damping;
   }
-  // Distance and overlap; R* (JKR's break overlap needs it before the geometry pass).
+  if constexpr (Wall) {
 #pragma omp simd
-  for (int l = 0; l < nl; ++l) {
-    b.dist[l] = std::sqrt(b.d2[l]);
-    b.overlap[l] = (b.ri[l] + b.rj[l]) - b.dist[l];
-    b.r_eff[l] = b.ri[l] * b.rj[l] / (b.ri[l] + b.rj[l]);
+    for (int l = 0; l < nl; ++l) {
+      b.mu_s[l] = b.fric[l] != 0.0 ? 0.0 : b.mu_s[l];
+      b.mu_r[l] = b.fric[l] != 0.0 ? 0.0 : b.mu_r[l];
+    }
+  }
+  // Distance and overlap; R* (JKR's break overlap needs it before the geometry pass).
+  if constexpr (Wall) {
+#pragma omp simd
+    for (int l = 0; l < nl; ++l) {
+      b.overlap[l] = b.ri[l] - b.dist[l];
+      b.r_eff[l] = b.ri[l];
+    }
+  } else {
+#pragma omp simd
+    for (int l = 0; l < nl; ++l) {
+      b.dist[l] = std::sqrt(b.d2[l]);
+      b.overlap[l] = (b.ri[l] + b.rj[l]) - b.dist[l];
+      b.r_eff[l] = b.ri[l] * b.rj[l] / (b.ri[l] + b.rj[l]);
+    }
   }
   if constexpr (NM == NormalModel::jkr) {
     // A JKR contact forms when the surfaces touch, with its break overlap (rare: one by one).
@@ -124,33 +165,44 @@ void gather_block(PairBlock& b, const Particles& p, const PairParams* table,
 }
 
 // Evaluate the block's contacts; lanes not active compute values nobody reads.
-template <NormalModel NM, RollingModel RM>
+template <NormalModel NM, RollingModel RM, bool Wall = false>
 void evaluate_pair_block(PairBlock& b, double dt) {
   const int nl = b.count;
-  // Geometry and kinematics (pair_forces' ContactGeometry).
+  // Geometry and kinematics (pair_forces' ContactGeometry; for walls wall_forces_impl()'s).
+  if constexpr (Wall) {
 #pragma omp simd
-  for (int l = 0; l < nl; ++l) {
-    const double inv_dist = 1.0 / b.dist[l];
-    const double nx = b.dx[l] * inv_dist, ny = b.dy[l] * inv_dist, nz = b.dz[l] * inv_dist;
-    b.nx[l] = nx;
-    b.ny[l] = ny;
-    b.nz[l] = nz;
-    const double ov = b.overlap[l];
-    const double li = clamp0(b.ri[l] - 0.5 * ov), lj = clamp0(b.rj[l] - 0.5 * ov);
-    b.lever_i[l] = li;
-    b.lever_j[l] = lj;
-    const double inv_m = b.inv_m_i[l] + b.inv_m_j[l];
-    b.m_eff[l] = 1.0 / inv_m;  // inf for two kinematic particles: replaced below
-    if constexpr (NM == NormalModel::linear_cohesion) {
-      const double r_i = b.ri[l], r_j = b.rj[l];
-      const double xl = (b.d2[l] + r_i * r_i - r_j * r_j) * (0.5 * inv_dist);
-      b.load[l] = clamp0(r_i * r_i - xl * xl);  // area_sq until the normal part
+    for (int l = 0; l < nl; ++l) {
+      b.lever_i[l] = clamp0(b.dist[l]);
+      b.lever_j[l] = 0.0;
+      b.m_eff[l] = b.mass_i[l];
+      if constexpr (NM == NormalModel::linear_cohesion)
+        b.load[l] = clamp0(b.ri[l] * b.ri[l] - b.dist[l] * b.dist[l]);  // area_sq
     }
+  } else {
+#pragma omp simd
+    for (int l = 0; l < nl; ++l) {
+      const double inv_dist = 1.0 / b.dist[l];
+      const double nx = b.dx[l] * inv_dist, ny = b.dy[l] * inv_dist, nz = b.dz[l] * inv_dist;
+      b.nx[l] = nx;
+      b.ny[l] = ny;
+      b.nz[l] = nz;
+      const double ov = b.overlap[l];
+      const double li = clamp0(b.ri[l] - 0.5 * ov), lj = clamp0(b.rj[l] - 0.5 * ov);
+      b.lever_i[l] = li;
+      b.lever_j[l] = lj;
+      const double inv_m = b.inv_m_i[l] + b.inv_m_j[l];
+      b.m_eff[l] = 1.0 / inv_m;  // inf for two kinematic particles: replaced below
+      if constexpr (NM == NormalModel::linear_cohesion) {
+        const double r_i = b.ri[l], r_j = b.rj[l];
+        const double xl = (b.d2[l] + r_i * r_i - r_j * r_j) * (0.5 * inv_dist);
+        b.load[l] = clamp0(r_i * r_i - xl * xl);  // area_sq until the normal part
+      }
+    }
+    // Two kinematic particles: the mass mean (rare, so one by one).
+    for (int l = 0; l < nl; ++l)
+      if (!(b.inv_m_i[l] + b.inv_m_j[l] > 0.0))
+        b.m_eff[l] = b.mass_i[l] * b.mass_j[l] / (b.mass_i[l] + b.mass_j[l]);
   }
-  // Two kinematic particles: the mass mean (rare, so one by one).
-  for (int l = 0; l < nl; ++l)
-    if (!(b.inv_m_i[l] + b.inv_m_j[l] > 0.0))
-      b.m_eff[l] = b.mass_i[l] * b.mass_j[l] / (b.mass_i[l] + b.mass_j[l]);
   // Normal part: contact radius, elastic/cohesive force, friction load.
   if constexpr (NM == NormalModel::jkr) {
     // x = sqrt(a) from x^4 - cR x - R delta = 0 by jkr::root_newton from the last root, lane by
@@ -253,25 +305,31 @@ void evaluate_pair_block(PairBlock& b, double dt) {
     const double li = b.lever_i[l], lj = b.lever_j[l];
     const double wix = b.wi[0][l], wiy = b.wi[1][l], wiz = b.wi[2][l];
     const double wjx = b.wj[0][l], wjy = b.wj[1][l], wjz = b.wj[2][l];
-    // v_contact = (v_i - (w_i x n) l_i) - (v_j + (w_j x n) l_j)
-    const double vcx =
-        (b.vi[0][l] - (wiy * nz - wiz * ny) * li) - (b.vj[0][l] + (wjy * nz - wjz * ny) * lj);
-    const double vcy =
-        (b.vi[1][l] - (wiz * nx - wix * nz) * li) - (b.vj[1][l] + (wjz * nx - wjx * nz) * lj);
-    const double vcz =
-        (b.vi[2][l] - (wix * ny - wiy * nx) * li) - (b.vj[2][l] + (wjx * ny - wjy * nx) * lj);
-    // The same from velocities predicted at the force's time (dashpots).
-    const double pvix = b.pvi[0][l], pviy = b.pvi[1][l], pviz = b.pvi[2][l];
-    const double pvjx = b.pvj[0][l], pvjy = b.pvj[1][l], pvjz = b.pvj[2][l];
-    const double pwix = b.pwi[0][l], pwiy = b.pwi[1][l], pwiz = b.pwi[2][l];
-    const double pwjx = b.pwj[0][l], pwjy = b.pwj[1][l], pwjz = b.pwj[2][l];
-    const double vdx =
-        (pvix - (pwiy * nz - pwiz * ny) * li) - (pvjx + (pwjy * nz - pwjz * ny) * lj);
-    const double vdy =
-        (pviy - (pwiz * nx - pwix * nz) * li) - (pvjy + (pwjz * nx - pwjx * nz) * lj);
-    const double vdz =
-        (pviz - (pwix * ny - pwiy * nx) * li) - (pvjz + (pwjx * ny - pwjy * nx) * lj);
-
+    double vcx, vcy, vcz, vdx, vdy, vdz;
+    if constexpr (Wall) {
+      // v_contact = (v_i - (w_i x n) l_i) - v_wall, and the same from the predicted velocities.
+      vcx = (b.vi[0][l] - (wiy * nz - wiz * ny) * li) - b.vj[0][l];
+      vcy = (b.vi[1][l] - (wiz * nx - wix * nz) * li) - b.vj[1][l];
+      vcz = (b.vi[2][l] - (wix * ny - wiy * nx) * li) - b.vj[2][l];
+      const double pwix = b.pwi[0][l], pwiy = b.pwi[1][l], pwiz = b.pwi[2][l];
+      vdx = (b.pvi[0][l] - (pwiy * nz - pwiz * ny) * li) - b.vj[0][l];
+      vdy = (b.pvi[1][l] - (pwiz * nx - pwix * nz) * li) - b.vj[1][l];
+      vdz = (b.pvi[2][l] - (pwix * ny - pwiy * nx) * li) - b.vj[2][l];
+      (void)lj, (void)wjx, (void)wjy, (void)wjz;
+    } else {
+      // v_contact = (v_i - (w_i x n) l_i) - (v_j + (w_j x n) l_j)
+      vcx = (b.vi[0][l] - (wiy * nz - wiz * ny) * li) - (b.vj[0][l] + (wjy * nz - wjz * ny) * lj);
+      vcy = (b.vi[1][l] - (wiz * nx - wix * nz) * li) - (b.vj[1][l] + (wjz * nx - wjx * nz) * lj);
+      vcz = (b.vi[2][l] - (wix * ny - wiy * nx) * li) - (b.vj[2][l] + (wjx * ny - wjy * nx) * lj);
+      // The same from velocities predicted at the force's time (dashpots).
+      const double pvix = b.pvi[0][l], pviy = b.pvi[1][l], pviz = b.pvi[2][l];
+      const double pvjx = b.pvj[0][l], pvjy = b.pvj[1][l], pvjz = b.pvj[2][l];
+      const double pwix = b.pwi[0][l], pwiy = b.pwi[1][l], pwiz = b.pwi[2][l];
+      const double pwjx = b.pwj[0][l], pwjy = b.pwj[1][l], pwjz = b.pwj[2][l];
+      vdx = (pvix - (pwiy * nz - pwiz * ny) * li) - (pvjx + (pwjy * nz - pwjz * ny) * lj);
+      vdy = (pviy - (pwiz * nx - pwix * nz) * li) - (pvjy + (pwjz * nx - pwjx * nz) * lj);
+      vdz = (pviz - (pwix * ny - pwiy * nx) * li) - (pvjz + (pwjx * ny - pwjy * nx) * lj);
+    }
     const double vc_n = vcx * nx + vcy * ny + vcz * nz;
     const double vtx = vcx - nx * vc_n, vty = vcy - ny * vc_n, vtz = vcz - nz * vc_n;
     const double vn_d = vdx * nx + vdy * ny + vdz * nz;
@@ -552,6 +610,90 @@ void pair_forces_blocks(const Model& m, State& s, std::vector<ContactResult>* ou
   with_contact_models(m.normal, m.rolling, [&]<NormalModel NM, RollingModel RM>() {
     pair_forces_block<NM, RM>(m, s, out);
   });
+}
+
+// Gravity and the non-mesh wall contacts, in blocks: each particle's force starts at gravity and
+// its contacts are added in candidate order, as wall_forces_impl() adds them.
+template <NormalModel NM, RollingModel RM>
+void wall_forces_block(const Model& m, State& s) {
+  Particles& p = s.p;
+  WallList& wl = s.walls;
+  const long n = static_cast<long>(p.size());
+  const double dt = m.dt;
+  const std::uint32_t mesh0 = m.mesh_first(0);
+  const auto nmat = static_cast<std::uint32_t>(m.nmat());
+  Vec3* force = p.force.data();
+  Vec3* torque = p.torque.data();
+#pragma omp parallel if (n > k_parallel_min)
+  {
+    PairBlock b;
+    auto flush = [&] {
+      gather_block<NM, RM, true>(b, p, m.pairs.data(), wl.history.data());
+      evaluate_pair_block<NM, RM, true>(b, dt);
+      for (int l = 0; l < b.count; ++l) {
+        const std::uint32_t k = b.pair[l], i = b.i[l];
+        ContactHistory& h = wl.history[k];
+        if (b.active[l] == 0.0) {
+          h = ContactHistory{};
+          continue;
+        }
+        force[i] += get3(b.force, l);
+        torque[i] += get3(b.torque_i, l);
+        h.flags = ContactHistory::k_touching;
+        h.shear = get3(b.shear, l);
+        if constexpr (RM == RollingModel::epsd) h.roll = get3(b.roll, l);
+        if constexpr (NM == NormalModel::hysteretic_spring || NM == NormalModel::jkr)
+          h.delta_max = b.delta_max[l];
+        if constexpr (NM == NormalModel::jkr) h.root = static_cast<float>(b.root[l]);
+      }
+      b.count = 0;
+    };
+    // Dynamic: wall contacts cluster in parts of the array (see wall_forces_impl()).
+#pragma omp for schedule(dynamic, 256)
+    for (long il = 0; il < n; ++il) {
+      const auto i = static_cast<std::uint32_t>(il);
+      if (p.flags[i] & k_removed) {
+        force[i] = Vec3{};
+        torque[i] = Vec3{};
+        continue;
+      }
+      force[i] = m.gravity * p.mass[i];
+      torque[i] = Vec3{};
+      const double ri = p.radius[i];
+      const Vec3 x = p.pos[i];
+      for (std::uint32_t k = wl.begin[i]; k < wl.begin[i + 1] && wl.elem[k] < mesh0; ++k) {
+        WallCommon common;
+        const WallHit hit = element_hit(m, wl.elem[k], x, common);
+        ContactHistory& h = wl.history[k];
+        if (ri - hit.dist < 0.0 && !(NM == NormalModel::jkr && h.active())) {
+          if (h.flags != 0) h = ContactHistory{};  // (a history without flags is zero already)
+          continue;
+        }
+        const int l = b.count;
+        b.pair[l] = k;
+        b.i[l] = i;
+        b.param[l] = p.material[i] * nmat + common.material;
+        b.fric[l] = common.frictionless ? 1.0 : 0.0;
+        b.nx[l] = hit.n.x;
+        b.ny[l] = hit.n.y;
+        b.nz[l] = hit.n.z;
+        b.dist[l] = hit.dist;
+        b.vj[0][l] = hit.velocity.x;
+        b.vj[1][l] = hit.velocity.y;
+        b.vj[2][l] = hit.velocity.z;
+        b.wj[0][l] = hit.omega.x;
+        b.wj[1][l] = hit.omega.y;
+        b.wj[2][l] = hit.omega.z;
+        if (++b.count == k_block_lanes) flush();
+      }
+    }
+    if (b.count > 0) flush();
+  }
+}
+
+void wall_forces_blocks(const Model& m, State& s) {
+  with_contact_models(m.normal, m.rolling,
+                      [&]<NormalModel NM, RollingModel RM>() { wall_forces_block<NM, RM>(m, s); });
 }
 
 }  // namespace pdem::PDEM_PAIR_ISA

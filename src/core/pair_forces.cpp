@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/pair_block.hpp"
+#include "core/wall_contacts.hpp"
 #include "physics/contact_law.hpp"
 
 // Wider versions of the block kernel where GCC can target them per function (x86-64 only).
@@ -233,6 +234,20 @@ void pair_forces(const Model& m, State& s, PairKernel kernel, std::vector<Contac
 #endif
     default:
       return isa_baseline::pair_forces_blocks(m, s, out);
+  }
+}
+
+void wall_forces_blocks(const Model& m, State& s, PairKernel kernel) {
+  if (kernel == PairKernel::block) kernel = best_pair_kernel();
+  switch (kernel) {
+#if PDEM_PAIR_MULTI_ISA
+    case PairKernel::block_x86_64_v4:
+      return isa_v4::wall_forces_blocks(m, s);
+    case PairKernel::block_x86_64_v3:
+      return isa_v3::wall_forces_blocks(m, s);
+#endif
+    default:
+      return isa_baseline::wall_forces_blocks(m, s);
   }
 }
 

@@ -27,6 +27,11 @@ const char* pair_kernel_name(PairKernel kernel);
 void pair_forces(const Model& model, State& state, PairKernel kernel = PairKernel::block,
                  std::vector<ContactResult>* per_pair = nullptr);
 
+// Gravity and the contacts with every wall element but mesh triangles, evaluated in blocks by
+// the pair kernel `kernel` (not scalar): sets each particle's force and torque (zero for removed
+// particles). core/step.hpp's wall_forces() adds the meshes.
+void wall_forces_blocks(const Model& model, State& state, PairKernel kernel = PairKernel::block);
+
 // The j shares of the pairs crossing chunks, each particle's in ascending pair order.
 void add_deferred_forces(State& state);
 

@@ -24,28 +24,11 @@ struct PhaseTimer {
   }
 };
 
-// The wall hit of a non-mesh element, with the material and friction flag of its wall.
-WallHit element_hit(const Model& m, std::uint32_t e, const Vec3& x, WallCommon& common) {
-  if (e < m.rect0()) {
-    const PlaneWall& w = m.planes[e];
-    common.material = w.material;
-    common.frictionless = w.frictionless;
-    return hit_plane(w, x);
-  }
-  if (e < m.box0()) {
-    common = m.rects[e - m.rect0()].common;
-    return hit_rect(m.rects[e - m.rect0()], x);
-  }
-  if (e < m.cyl0()) {
-    common = m.boxes[e - m.box0()].common;
-    return hit_box(m.boxes[e - m.box0()], x);
-  }
-  common = m.cylinders[e - m.cyl0()].common;
-  return hit_cylinder(m.cylinders[e - m.cyl0()], x);
-}
-
+// The scalar wall stage: gravity and every wall contact, or (meshes_only) only the mesh contacts,
+// added to what the block stage (wall_forces_blocks) left for the other walls. A particle's mesh
+// candidates come after its other walls', so both give the same order of summation.
 template <NormalModel NM, RollingModel RM>
-void wall_forces_impl(const Model& m, State& s) {
+void wall_forces_impl(const Model& m, State& s, bool meshes_only) {
   Particles& p = s.p;
   WallList& wl = s.walls;
   const long n = static_cast<long>(p.size());
@@ -62,7 +45,12 @@ void wall_forces_impl(const Model& m, State& s) {
     // gives the same bits.
 #pragma omp for schedule(dynamic, 256)
     for (long i = 0; i < n; ++i) {
-      if (p.flags[i] & k_removed) {
+      std::uint32_t k = wl.begin[i];
+      const std::uint32_t end = wl.begin[i + 1];
+      if (meshes_only) {
+        if (k == end || wl.elem[end - 1] < mesh0 || (p.flags[i] & k_removed)) continue;
+        while (wl.elem[k] < mesh0) ++k;
+      } else if (p.flags[i] & k_removed) {
         p.force[i] = Vec3{};
         p.torque[i] = Vec3{};
         continue;
@@ -70,8 +58,8 @@ void wall_forces_impl(const Model& m, State& s) {
       // Velocities predicted at the force's time for the dashpots.
       const Vec3 v_pred = p.vel_pred[i];
       const Vec3 w_pred = p.omega_pred[i];
-      Vec3 f = m.gravity * p.mass[i];
-      Vec3 t;
+      Vec3 f = meshes_only ? p.force[i] : m.gravity * p.mass[i];
+      Vec3 t = meshes_only ? p.torque[i] : Vec3{};
       const double ri = p.radius[i];
       auto apply = [&](const WallHit& hit, const WallCommon& common, ContactHistory& h) {
         const double overlap = ri - hit.dist;
@@ -97,8 +85,6 @@ void wall_forces_impl(const Model& m, State& s) {
         f += r.force_i;
         t += r.torque_i;
       };
-      std::uint32_t k = wl.begin[i];
-      const std::uint32_t end = wl.begin[i + 1];
       while (k < end) {
         const std::uint32_t e = wl.elem[k];
         if (e < mesh0) {
@@ -134,13 +120,24 @@ void wall_forces_impl(const Model& m, State& s) {
   }
 }
 
+}  // namespace
+
+void wall_forces(const Model& m, State& s, PairKernel kernel) {
+  with_contact_models(m.normal, m.rolling, [&]<NormalModel NM, RollingModel RM>() {
+    if (kernel == PairKernel::scalar) return wall_forces_impl<NM, RM>(m, s, false);
+    wall_forces_blocks(m, s, kernel);
+    if (!m.meshes.empty()) wall_forces_impl<NM, RM>(m, s, true);
+  });
+}
+
+namespace {
+
 // Wall forces (with gravity) set each particle's force and torque, then the pairs add theirs
 // (core/state.hpp, PairList: chunk by chunk), then the pairs crossing chunks add their j shares.
 void compute_contacts(const Model& m, State& s) {
   {
     PhaseTimer pt(s, k_wall_forces);
-    with_contact_models(m.normal, m.rolling,
-                        [&]<NormalModel NM, RollingModel RM>() { wall_forces_impl<NM, RM>(m, s); });
+    wall_forces(m, s);
   }
   PhaseTimer pt(s, k_pair_forces);
   pair_forces(m, s);

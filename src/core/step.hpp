@@ -2,6 +2,7 @@
 #pragma once
 
 #include "core/model.hpp"
+#include "core/pair_forces.hpp"
 #include "core/state.hpp"
 
 namespace pdem {
@@ -12,6 +13,11 @@ void initialize(const Model& model, State& state);
 // One velocity-Verlet step: half-kick and drift, rebuild when needed, pair and wall forces,
 // gather, second half-kick.
 void step(const Model& model, State& state);
+
+// Gravity and the wall forces: each particle's force and torque set to them (the pairs add
+// theirs after). `scalar` runs contact_law() contact by contact (the reference); the block
+// kernels give the same bits (tests/unit/pair_block_test.cpp).
+void wall_forces(const Model& model, State& state, PairKernel kernel = PairKernel::block);
 
 // Add a particle at the end of the arrays (rebuild follows before the next force evaluation).
 struct ParticleInit {

@@ -50,6 +50,26 @@ bool element_bounds(const Model& m, const State& s, std::uint32_t e, Vec3& lo, V
   return true;
 }
 
+// The wall hit of a non-mesh element, with the material and friction flag of its wall.
+WallHit element_hit(const Model& m, std::uint32_t e, const Vec3& x, WallCommon& common) {
+  if (e < m.rect0()) {
+    const PlaneWall& w = m.planes[e];
+    common.material = w.material;
+    common.frictionless = w.frictionless;
+    return hit_plane(w, x);
+  }
+  if (e < m.box0()) {
+    common = m.rects[e - m.rect0()].common;
+    return hit_rect(m.rects[e - m.rect0()], x);
+  }
+  if (e < m.cyl0()) {
+    common = m.boxes[e - m.box0()].common;
+    return hit_box(m.boxes[e - m.box0()], x);
+  }
+  common = m.cylinders[e - m.cyl0()].common;
+  return hit_cylinder(m.cylinders[e - m.cyl0()], x);
+}
+
 double element_distance(const Model& m, const State& s, std::uint32_t e, const Vec3& x) {
   if (e < m.rect0()) return hit_plane(m.planes[e], x).dist;
   if (e < m.box0()) return hit_rect(m.rects[e - m.rect0()], x).dist;

@@ -10,6 +10,10 @@ namespace pdem {
 // Axis-aligned bounds of wall element e; false when it is unbounded (a plane).
 bool element_bounds(const Model& m, const State& s, std::uint32_t e, Vec3& lo, Vec3& hi);
 
+// The hit of x on non-mesh wall element e (e < mesh_first(0)), with the material and friction
+// flag of its wall.
+WallHit element_hit(const Model& m, std::uint32_t e, const Vec3& x, WallCommon& common);
+
 // Distance from x to the surface of wall element e (negative: inside a solid).
 double element_distance(const Model& m, const State& s, std::uint32_t e, const Vec3& x);
 

@@ -11,6 +11,7 @@
 #include <cstring>
 #include <random>
 
+#include "core/neighbour.hpp"
 #include "core/pair_forces.hpp"
 #include "core/step.hpp"
 #include "support/scenario.hpp"
@@ -190,6 +191,133 @@ TEST(PairBlock, SameBitsAsTheScalarLawForEveryModel) {
   EXPECT_GE(kernels, 1);
   std::printf("kernels compared with the scalar law: %d; the run uses %s\n", kernels,
               pair_kernel_name(PairKernel::block));
+}
+
+}  // namespace
+}  // namespace pdem::test
+
+namespace pdem::test {
+namespace {
+
+// The wall stage in blocks against the scalar one, on a crowd around a plane (a belt), a
+// frictionless plane, a box, a rectangle and two turning rolls: each particle's force and torque
+// and every wall contact's memory, bit for bit.
+struct WallCoverage {
+  int contacts = 0;  // wall contacts on after the step
+  int mismatches = 0;
+};
+
+WallCoverage compare_walls(NormalModel nm, RollingModel rm, std::uint32_t seed, PairKernel kernel) {
+  Material soft = pellet_material();
+  Material stiff = material_from_shear("grain", 2.4e6, 0.3, 2800.0);
+  soft.yield_strength = 2e5;
+  stiff.yield_strength = 4e5;
+  Material steel = steel_material();
+  steel.yield_strength = 1e9;
+  Model m = make_model({soft, stiff, steel}, Interaction{0.05, 0.3, 0.1, 1.5, 4e4, 0.3, 1.0});
+  set_pair(m, 1, 2, Interaction{0.4, 0.5, 0.05, 0.0, 0.0, 0.1, 1.0});  // no cohesion
+  m.normal = nm;
+  m.rolling = rm;
+  const double box = 0.06;
+  m.domain_min = Vec3{0, 0, 0};
+  m.domain_max = Vec3{box, box, box};
+  m.dt = 2e-5;
+  m.skin = 1e-3;
+  add_plane(m, Vec3{0, 0, 0}, Vec3{0, 0, 1}, 2);
+  m.planes.back().surface_velocity = Vec3{0.4, 0, 0};
+  add_plane(m, Vec3{0, 0, 0}, Vec3{1, 0, 0}, 2);
+  m.planes.back().frictionless = true;
+  m.boxes.push_back(BoxWall{Vec3{0.02, 0.02, 0.0}, Vec3{0.03, 0.03, 0.01}, WallCommon{2, false}});
+  RectWall rect;
+  rect.center = Vec3{0.03, box, 0.03};
+  rect.normal = Vec3{0, -1, 0};
+  rect.u = Vec3{1, 0, 0};
+  rect.half_u = rect.half_v = 0.03;
+  rect.common.material = 2;
+  m.rects.push_back(rect);
+  for (double y : {0.015, 0.045})
+    m.cylinders.push_back(CylinderWall{Vec3{0.03, y, 0.045}, Vec3{1, 0, 0}, 0.008, 0.02,
+                                       y < 0.03 ? 8.0 : -8.0, WallCommon{2, false}});
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  auto vec = [&](double s) {
+    return Vec3{s * (2 * u(rng) - 1), s * (2 * u(rng) - 1), s * (2 * u(rng) - 1)};
+  };
+  State s;
+  for (int k = 0; k < 1500; ++k) {
+    ParticleInit pi;
+    pi.material = static_cast<std::uint16_t>(u(rng) < 0.3 ? 1 : 0);
+    pi.radius = 0.002 + 0.002 * u(rng);
+    pi.pos = Vec3{box * u(rng), box * u(rng), box * u(rng)};
+    pi.vel = vec(0.5);
+    pi.omega = vec(50.0);
+    pi.fixed = u(rng) < 0.03;
+    add_particle(m, s, pi);
+  }
+  s.time = 0.0;
+  rebuild_neighbours(m, s);
+  for (std::size_t i = 0; i < s.p.size(); ++i) {
+    s.p.vel_pred[i] = s.p.vel[i] + vec(0.01);
+    s.p.omega_pred[i] = s.p.omega[i] + vec(1.0);
+    if (u(rng) < 0.02) {
+      s.p.flags[i] |= k_removed;
+      s.removed_pending += 1;
+    }
+  }
+  WallList& wl = s.walls;
+  for (auto& h : wl.history) {
+    if (u(rng) < 0.5) continue;  // a new contact, or none
+    h.flags = ContactHistory::k_touching;
+    h.shear = u(rng) < 0.2 ? Vec3{} : vec(2e-4);
+    h.roll = vec(1e-5);
+    h.delta_max = nm == NormalModel::hysteretic_spring ? 2e-4 * u(rng) : -2e-5 * u(rng);
+    const double q = u(rng);
+    h.root = q < 0.7 ? static_cast<float>(0.01 + 0.01 * u(rng)) : (q < 0.85 ? 0.0f : 1.0f);
+  }
+  EXPECT_GT(wl.elem.size(), 300u);
+  State ref = s;
+  wall_forces(m, ref, PairKernel::scalar);
+  wall_forces(m, s, kernel);
+  WallCoverage cov;
+  for (std::size_t i = 0; i < s.p.size(); ++i)
+    if (!same_bits(ref.p.force[i], s.p.force[i]) || !same_bits(ref.p.torque[i], s.p.torque[i])) {
+      if (cov.mismatches++ == 0)
+        ADD_FAILURE() << "particle " << i << ": force z " << ref.p.force[i].z << " (scalar) vs "
+                      << s.p.force[i].z;
+    }
+  for (std::size_t k = 0; k < wl.elem.size(); ++k) {
+    const ContactHistory &ha = ref.walls.history[k], &hb = wl.history[k];
+    if (!(same_bits(ha.shear, hb.shear) && same_bits(ha.roll, hb.roll) &&
+          same_bits(ha.delta_max, hb.delta_max) && ha.flags == hb.flags && ha.root == hb.root) &&
+        cov.mismatches++ == 0)
+      ADD_FAILURE() << "wall contact " << k << ": memory differs";
+    if (ha.flags != 0) ++cov.contacts;
+  }
+  return cov;
+}
+
+TEST(PairBlock, WallsSameBitsAsTheScalarLawForEveryModel) {
+  const NormalModel normals[] = {NormalModel::hertz_mindlin, NormalModel::jkr,
+                                 NormalModel::hysteretic_spring, NormalModel::linear_cohesion};
+  const RollingModel rollings[] = {RollingModel::none, RollingModel::constant_torque,
+                                   RollingModel::rvd, RollingModel::epsd};
+  int kernels = 0;
+  for (PairKernel kernel :
+       {PairKernel::block_baseline, PairKernel::block_x86_64_v3, PairKernel::block_x86_64_v4}) {
+    if (!pair_kernel_supported(kernel)) continue;
+    ++kernels;
+    std::uint32_t seed = 100;
+    for (NormalModel nm : normals)
+      for (RollingModel rm : rollings) {
+        SCOPED_TRACE(testing::Message() << pair_kernel_name(kernel) << ", normal "
+                                        << k_normal_names[static_cast<int>(nm)] << ", rolling "
+                                        << k_rolling_names[static_cast<int>(rm)]);
+        const WallCoverage cov = compare_walls(nm, rm, seed++, kernel);
+        EXPECT_EQ(cov.mismatches, 0);
+        EXPECT_GT(cov.contacts, 100);
+      }
+  }
+  EXPECT_GE(kernels, 1);
 }
 
 }  // namespace
