@@ -154,27 +154,6 @@ inline double min_image_1d(double d, double len) {
   return d > 0.5 * len ? up : (d < -0.5 * len ? down : d);
 }
 
-// A live contact of the old lists, named by particle ids (indices change at the sort).
-struct OldContact {
-  std::uint32_t a, b;  // particle ids; for wall contacts b is the wall element
-  ContactHistory h;
-};
-
-// The contacts with memory, before the particles are re-sorted.
-void live_contacts(const State& s, std::vector<OldContact>& pairs, std::vector<OldContact>& walls) {
-  const Particles& p = s.p;
-  const PairList& pl = s.pairs;
-  const WallList& wl = s.walls;
-  if (pl.begin.size() == p.size() + 1)
-    for (std::size_t i = 0; i < p.size(); ++i)
-      for (std::uint32_t k = pl.begin[i]; k < pl.begin[i + 1]; ++k)
-        if (pl.history[k].active()) pairs.push_back({p.id[i], p.id[pl.j[k]], pl.history[k]});
-  if (wl.begin.size() == p.size() + 1)
-    for (std::size_t i = 0; i < p.size(); ++i)
-      for (std::uint32_t k = wl.begin[i]; k < wl.begin[i + 1]; ++k)
-        if (wl.history[k].active()) walls.push_back({p.id[i], wl.elem[k], wl.history[k]});
-}
-
 }  // namespace
 
 double effective_skin(const Model& model, double max_radius) {
@@ -206,8 +185,16 @@ bool skin_exceeded(const Model& model, const State& state) {
 void rebuild_neighbours(const Model& model, State& s) {
   Particles& p = s.p;
   const double skin = model.skin;
-  std::vector<OldContact> old_pairs, old_walls;
-  live_contacts(s, old_pairs, old_walls);
+  // The old lists move aside (their storage is reused); their memories are carried over in 5.
+  auto& pl = s.pairs;
+  auto& wl = s.walls;
+  OldLists& old = s.old_lists;
+  old.pair_begin.swap(pl.begin);
+  old.pair_j.swap(pl.j);
+  old.pair_history.swap(pl.history);
+  old.wall_begin.swap(wl.begin);
+  old.wall_elem.swap(wl.elem);
+  old.wall_history.swap(wl.history);
 
   // 0. Each particle's shares of the skin. A pair (i, j) is listed when its gap is below
   //    h_i + h_j, and the lists stand while every particle stays within h_i of its rebuild
@@ -284,6 +271,9 @@ void rebuild_neighbours(const Model& model, State& s) {
   auto& order = s.scratch_order;
   sort_by_key(cell_of, static_cast<std::uint32_t>(ncell), order, s.scratch_sort);
   order.resize(n);
+  auto& new_index = s.scratch_new_index;  // of each old index, k_no_index when dropped
+  new_index.assign(n_old, k_no_index);
+  for (std::size_t k = 0; k < n; ++k) new_index[order[k]] = static_cast<std::uint32_t>(k);
   std::vector<std::uint32_t> cell_sorted(n);  // cell of each particle in the new order
   for (std::size_t k = 0; k < n; ++k) {
     const std::uint32_t c = cell_of[order[k]];
@@ -315,7 +305,6 @@ void rebuild_neighbours(const Model& model, State& s) {
   const double* hs = s.skin_half.data();
   const double* hw = s.wall_half.data();
   for (std::size_t i = 0; i < n; ++i) spheres[i] = {pos[i].x, pos[i].y, pos[i].z, rad[i] + hs[i]};
-  auto& pl = s.pairs;
   pl.begin.assign(n + 1, 0);
   const long nl = static_cast<long>(n);
   const int threads = nl > k_parallel_min ? omp_get_max_threads() : 1;
@@ -485,7 +474,6 @@ void rebuild_neighbours(const Model& model, State& s) {
   index_pair_chunks(pl, n);
 
   // 4. Wall candidates: every wall element within radius + skin, found through the cell grid.
-  auto& wl = s.walls;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> cand;  // (particle, element)
   const std::uint32_t ne = model.wall_elements();
   for (std::uint32_t e = 0; e < ne; ++e) {
@@ -528,35 +516,47 @@ void rebuild_neighbours(const Model& model, State& s) {
     }
   }
 
-  // 5. Carry the memory over: each old contact finds its slot in its particle's new row
-  //    (rows are short), through the new index of every particle id.
-  auto& where = s.index_of_id;
-  if (where.size() < s.next_id) where.resize(s.next_id, k_no_index);
-  for (std::size_t i = 0; i < n; ++i) where[p.id[i]] = static_cast<std::uint32_t>(i);
-  for (const OldContact& c : old_pairs) {
-    const std::uint32_t ia = where[c.a], ib = where[c.b];
-    if (ia == k_no_index || ib == k_no_index) continue;
-    const std::uint32_t lo = std::min(ia, ib), hi = std::max(ia, ib);
-    for (std::uint32_t k = pl.begin[lo]; k < pl.begin[lo + 1]; ++k)
-      if (pl.j[k] == hi) {
-        pl.history[k] = c.h;
-        if (ia != lo) {  // i and j swapped places: the memory's vectors are seen from i
-          pl.history[k].shear = -c.h.shear;
-          pl.history[k].roll = -c.h.roll;
+  // 5. Carry the memory over: each old contact with memory whose particles both stay finds its
+  //    slot in the new row of the first of them (rows are short). The old rows cover the
+  //    particles of the last rebuild; those inserted since come after them and have none. Two
+  //    old contacts never share a new slot, so the rows are shared among threads freely.
+  const long n_old_rows = old.pair_begin.empty() ? 0 : static_cast<long>(old.pair_begin.size()) - 1;
+#pragma omp parallel for schedule(dynamic, 1024) if (n_old_rows > k_parallel_min)
+  for (long oi = 0; oi < n_old_rows; ++oi) {
+    const std::uint32_t ia = new_index[static_cast<std::size_t>(oi)];
+    if (ia == k_no_index) continue;
+    for (std::uint32_t k = old.pair_begin[oi]; k < old.pair_begin[oi + 1]; ++k) {
+      const ContactHistory& h = old.pair_history[k];
+      if (!h.active()) continue;
+      const std::uint32_t ib = new_index[old.pair_j[k]];
+      if (ib == k_no_index) continue;
+      const std::uint32_t lo = std::min(ia, ib), hi = std::max(ia, ib);
+      for (std::uint32_t q = pl.begin[lo]; q < pl.begin[lo + 1]; ++q)
+        if (pl.j[q] == hi) {
+          pl.history[q] = h;
+          if (ia != lo) {  // i and j swapped places: the memory's vectors are seen from i
+            pl.history[q].shear = -h.shear;
+            pl.history[q].roll = -h.roll;
+          }
+          break;
         }
-        break;
-      }
+    }
   }
-  for (const OldContact& c : old_walls) {
-    const std::uint32_t i = where[c.a];
+  const long n_old_walls =
+      old.wall_begin.empty() ? 0 : static_cast<long>(old.wall_begin.size()) - 1;
+#pragma omp parallel for schedule(dynamic, 1024) if (n_old_walls > k_parallel_min)
+  for (long oi = 0; oi < n_old_walls; ++oi) {
+    const std::uint32_t i = new_index[static_cast<std::size_t>(oi)];
     if (i == k_no_index) continue;
-    for (std::uint32_t k = wl.begin[i]; k < wl.begin[i + 1]; ++k)
-      if (wl.elem[k] == c.b) {
-        wl.history[k] = c.h;
-        break;
-      }
+    for (std::uint32_t k = old.wall_begin[oi]; k < old.wall_begin[oi + 1]; ++k) {
+      if (!old.wall_history[k].active()) continue;
+      for (std::uint32_t q = wl.begin[i]; q < wl.begin[i + 1]; ++q)
+        if (wl.elem[q] == old.wall_elem[k]) {
+          wl.history[q] = old.wall_history[k];
+          break;
+        }
+    }
   }
-  for (std::size_t i = 0; i < n; ++i) where[p.id[i]] = k_no_index;
 
   for (std::size_t i = 0; i < n; ++i) p.pos_at_rebuild[i] = p.pos[i];
   s.rebuild_time = s.time;

@@ -88,6 +88,12 @@ struct Sphere {
   double x, y, z, r;
 };
 
+// The lists of the last rebuild while the next one carries their memories over (storage reused).
+struct OldLists {
+  std::vector<std::uint32_t> pair_begin, pair_j, wall_begin, wall_elem;
+  std::vector<ContactHistory> pair_history, wall_history;
+};
+
 struct State {
   Particles p;
   PairList pairs;
@@ -105,10 +111,10 @@ struct State {
   std::vector<FactoryState> factories;           // (nfactory)
   std::vector<SinkState> sinks;                  // (nsink)
   std::array<double, k_phase_count> phase_seconds{};
-  std::vector<std::uint32_t> index_of_id;    // (next_id) scratch of rebuild: k_no_index between
-  std::vector<std::uint32_t> scratch_order;  // (n) reused by the sort at rebuild
-  std::vector<std::uint32_t> scratch_sort;   // (n) the sort's second buffer
-  std::vector<Sphere> scratch_spheres;       // (n) positions and radii at rebuild
+  std::vector<std::uint32_t> scratch_new_index;  // (n) rebuild: new index of each old one
+  std::vector<std::uint32_t> scratch_order;      // (n) reused by the sort at rebuild
+  std::vector<std::uint32_t> scratch_sort;       // (n) the sort's second buffer
+  std::vector<Sphere> scratch_spheres;           // (n) positions and radii at rebuild
   // The neighbour lists stand while every particle stays within skin_half of where the mean
   // flow (skin_frame_velocity, the free particles' mean velocity at the rebuild) has carried its
   // rebuild position, and within wall_half of that position itself.
@@ -116,6 +122,7 @@ struct State {
   std::vector<double> skin_half;     // (n) pairs: how far a particle may move relative to the flow
   std::vector<double> wall_half;     // (n) walls: how far it may move
   std::vector<double> scratch_skin;  // (2n) both before the sort
+  OldLists old_lists;
   std::vector<std::vector<std::uint32_t>> scratch_rows;  // (nchunk)(*) pair rows being built
 };
 

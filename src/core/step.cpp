@@ -404,10 +404,13 @@ std::size_t engine_bytes(const State& s) {
        bytes_of(pl.cross_begin) + bytes_of(pl.cross_pair);
   b += bytes_of(s.walls.begin) + bytes_of(s.walls.elem) + bytes_of(s.walls.history);
   b += bytes_of(s.grid.first) + bytes_of(s.grid.last) + bytes_of(s.grid.occupied);
-  b += bytes_of(s.index_of_id) + bytes_of(s.scratch_order) + bytes_of(s.scratch_sort) +
+  b += bytes_of(s.scratch_new_index) + bytes_of(s.scratch_order) + bytes_of(s.scratch_sort) +
        bytes_of(s.scratch_spheres) + bytes_of(s.skin_half) + bytes_of(s.wall_half) +
        bytes_of(s.scratch_skin);
   for (const auto& row : s.scratch_rows) b += bytes_of(row);
+  const OldLists& o = s.old_lists;
+  b += bytes_of(o.pair_begin) + bytes_of(o.pair_j) + bytes_of(o.pair_history) +
+       bytes_of(o.wall_begin) + bytes_of(o.wall_elem) + bytes_of(o.wall_history);
   for (const auto& mv : s.mesh_vertices) b += bytes_of(mv);
   return b;
 }

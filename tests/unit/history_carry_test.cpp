@@ -12,8 +12,10 @@ namespace {
 // Two kinematic pellets pressed together side by side across a cell boundary (x), one sliding
 // along y across another cell boundary: when it crosses, the sort at the rebuild puts it after
 // the other and the pair's i and j swap. A third pellet rolls on a wall (wall-contact memory and
-// the EPSD rolling spring). `rebuild_every_step` forces a rebuild every step.
-std::vector<Vec3> run(bool rebuild_every_step, bool swap_order) {
+// the EPSD rolling spring). `rebuild_every_step` forces a rebuild every step; `insert` adds a
+// far-off kinematic pellet every 20 steps, as a feed does (the next rebuild then sees more
+// particles than its old lists cover).
+std::vector<Vec3> run(bool rebuild_every_step, bool swap_order, bool insert = false) {
   Model m = make_model({pellet_material(), steel_material()},
                        Interaction{0.3, 0.5, 0.1, 0.0, 0.0, 0.0, 1.0});
   m.rolling = RollingModel::epsd;
@@ -40,6 +42,10 @@ std::vector<Vec3> run(bool rebuild_every_step, bool swap_order) {
   std::vector<Vec3> out;  // every step: force and torque of each particle
   for (int k = 0; k < 300; ++k) {
     if (rebuild_every_step) s.needs_rebuild = true;
+    if (insert && k % 20 == 10) {
+      const double o = 0.002 * (k / 20);
+      add_particle(m, s, ParticleInit{0, 0.001, {0.045, 0.045 - o, 0.045}, {}, {}, true, -1});
+    }
     step(m, s);
     for (std::uint32_t id = 0; id < 3; ++id) {
       const std::size_t i = index_of(s, id);
@@ -64,6 +70,17 @@ TEST(HistoryCarry, ForcesDoNotDependOnRebuilds) {
       ASSERT_LT(norm(ref[k] - reb[k]) / scale, 1e-9)
           << "step " << k / 6 << " entry " << k % 6 << " swap " << swap;
     }
+  }
+}
+
+// The memories survive a rebuild after particles were inserted (they were all dropped then).
+TEST(HistoryCarry, ForcesDoNotDependOnInsertions) {
+  const auto ref = run(false, false);
+  const auto ins = run(false, false, true);
+  ASSERT_GT(std::abs(ref[ref.size() - 6].y), 1e-3) << "the pair must carry a tangential force";
+  for (std::size_t k = 0; k < ref.size(); ++k) {
+    const double scale = norm(ref[k]) + 1e-12;
+    ASSERT_LT(norm(ref[k] - ins[k]) / scale, 1e-9) << "step " << k / 6 << " entry " << k % 6;
   }
 }
 
