@@ -8,6 +8,41 @@
 
 namespace pdem::PDEM_PAIR_ISA {
 
+// One side's particle data for every lane of a block (idx: the lane's particle on that side).
+inline void gather_side(int nl, const Particles& p, const std::uint32_t* idx, double* r,
+                        double* mass, double* inv_m, double* in, double (*v)[k_block_lanes],
+                        double (*w)[k_block_lanes], double (*pv)[k_block_lanes],
+                        double (*pw)[k_block_lanes]) {
+  const double* radius = p.radius.data();
+  const double* pmass = p.mass.data();
+  const double* inv_mass = p.inv_mass.data();
+  const double* inertia = p.inertia.data();
+  const Vec3* vel = p.vel.data();
+  const Vec3* omega = p.omega.data();
+  const Vec3* vel_pred = p.vel_pred.data();
+  const Vec3* omega_pred = p.omega_pred.data();
+#pragma omp simd
+  for (int l = 0; l < nl; ++l) {
+    const std::uint32_t i = idx[l];
+    r[l] = radius[i];
+    mass[l] = pmass[i];
+    inv_m[l] = inv_mass[i];
+    in[l] = inertia[i];
+    v[0][l] = vel[i].x;
+    v[1][l] = vel[i].y;
+    v[2][l] = vel[i].z;
+    w[0][l] = omega[i].x;
+    w[1][l] = omega[i].y;
+    w[2][l] = omega[i].z;
+    pv[0][l] = vel_pred[i].x;
+    pv[1][l] = vel_pred[i].y;
+    pv[2][l] = vel_pred[i].z;
+    pw[0][l] = omega_pred[i].x;
+    pw[1][l] = omega_pred[i].y;
+    pw[2][l] = omega_pred[i].z;
+  }
+}
+
 // Gather what the law needs by index (vector gathers where the CPU has them), then settle which
 // contacts are on: the scalar law's decisions of classify(), here lane by lane. Wall contacts
 // (Wall): particle i against a wall whose hit the caller filled in (normal in nx..nz, distance in
@@ -17,72 +52,12 @@ template <NormalModel NM, RollingModel RM, bool Wall = false>
 void gather_block(PairBlock& b, const Particles& p, const PairParams* table,
                   const ContactHistory* hist) {
   const int nl = b.count;
-  const double* radius = p.radius.data();
-  const double* mass = p.mass.data();
-  const double* inv_mass = p.inv_mass.data();
-  const double* inertia = p.inertia.data();
-  const Vec3* vel = p.vel.data();
-  const Vec3* omega = p.omega.data();
-  const Vec3* vel_pred = p.vel_pred.data();
-  const Vec3* omega_pred = p.omega_pred.data();
+  gather_side(nl, p, b.i, b.ri, b.mass_i, b.inv_m_i, b.in_i, b.vi, b.wi, b.pvi, b.pwi);
   if constexpr (Wall) {
 #pragma omp simd
-    for (int l = 0; l < nl; ++l) {
-      const std::uint32_t i = b.i[l];
-      b.ri[l] = radius[i];
-      b.mass_i[l] = mass[i];
-      b.in_i[l] = inertia[i];
-      b.in_j[l] = 0.0;  // rigid
-      b.vi[0][l] = vel[i].x;
-      b.vi[1][l] = vel[i].y;
-      b.vi[2][l] = vel[i].z;
-      b.wi[0][l] = omega[i].x;
-      b.wi[1][l] = omega[i].y;
-      b.wi[2][l] = omega[i].z;
-      b.pvi[0][l] = vel_pred[i].x;
-      b.pvi[1][l] = vel_pred[i].y;
-      b.pvi[2][l] = vel_pred[i].z;
-      b.pwi[0][l] = omega_pred[i].x;
-      b.pwi[1][l] = omega_pred[i].y;
-      b.pwi[2][l] = omega_pred[i].z;
-    }
+    for (int l = 0; l < nl; ++l) b.in_j[l] = 0.0;  // rigid
   } else {
-#pragma omp simd
-    for (int l = 0; l < nl; ++l) {
-      const std::uint32_t i = b.i[l], j = b.j[l];
-      b.ri[l] = radius[i];
-      b.rj[l] = radius[j];
-      b.mass_i[l] = mass[i];
-      b.mass_j[l] = mass[j];
-      b.inv_m_i[l] = inv_mass[i];
-      b.inv_m_j[l] = inv_mass[j];
-      b.in_i[l] = inertia[i];
-      b.in_j[l] = inertia[j];
-      b.vi[0][l] = vel[i].x;
-      b.vi[1][l] = vel[i].y;
-      b.vi[2][l] = vel[i].z;
-      b.vj[0][l] = vel[j].x;
-      b.vj[1][l] = vel[j].y;
-      b.vj[2][l] = vel[j].z;
-      b.wi[0][l] = omega[i].x;
-      b.wi[1][l] = omega[i].y;
-      b.wi[2][l] = omega[i].z;
-      b.wj[0][l] = omega[j].x;
-      b.wj[1][l] = omega[j].y;
-      b.wj[2][l] = omega[j].z;
-      b.pvi[0][l] = vel_pred[i].x;
-      b.pvi[1][l] = vel_pred[i].y;
-      b.pvi[2][l] = vel_pred[i].z;
-      b.pvj[0][l] = vel_pred[j].x;
-      b.pvj[1][l] = vel_pred[j].y;
-      b.pvj[2][l] = vel_pred[j].z;
-      b.pwi[0][l] = omega_pred[i].x;
-      b.pwi[1][l] = omega_pred[i].y;
-      b.pwi[2][l] = omega_pred[i].z;
-      b.pwj[0][l] = omega_pred[j].x;
-      b.pwj[1][l] = omega_pred[j].y;
-      b.pwj[2][l] = omega_pred[j].z;
-    }
+    gather_side(nl, p, b.j, b.rj, b.mass_j, b.inv_m_j, b.in_j, b.vj, b.wj, b.pvj, b.pwj);
   }
 #pragma omp simd
   for (int l = 0; l < nl; ++l) {
@@ -491,6 +466,17 @@ inline Vec3 get3(const double (&src)[3][k_block_lanes], int l) {
   return {src[0][l], src[1][l], src[2][l]};
 }
 
+// An active lane's contact memory back into its history (pairs and walls alike).
+template <NormalModel NM, RollingModel RM>
+inline void store_memory(ContactHistory& h, const PairBlock& b, int l) {
+  h.flags = ContactHistory::k_touching;
+  h.shear = get3(b.shear, l);
+  if constexpr (RM == RollingModel::epsd) h.roll = get3(b.roll, l);
+  if constexpr (NM == NormalModel::hysteretic_spring || NM == NormalModel::jkr)
+    h.delta_max = b.delta_max[l];
+  if constexpr (NM == NormalModel::jkr) h.root = static_cast<float>(b.root[l]);
+}
+
 // Pairs not apart gathered into blocks, the law vectorised over each block; chunk by chunk, each
 // block's results added to the particles in pair order (core/state.hpp, PairList).
 template <NormalModel NM, RollingModel RM>
@@ -522,12 +508,7 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
         const Vec3 f = get3(b.force, l), ti = get3(b.torque_i, l), tj = get3(b.torque_j, l);
         if (out) (*out)[k] = ContactResult{f, ti, tj, b.normal_force[l]};
         add_pair(force, torque, pl, b.i[l], b.j[l], k, end, f, ti, tj);
-        h.flags = ContactHistory::k_touching;
-        h.shear = get3(b.shear, l);
-        if constexpr (RM == RollingModel::epsd) h.roll = get3(b.roll, l);
-        if constexpr (NM == NormalModel::hysteretic_spring || NM == NormalModel::jkr)
-          h.delta_max = b.delta_max[l];
-        if constexpr (NM == NormalModel::jkr) h.root = static_cast<float>(b.root[l]);
+        store_memory<NM, RM>(h, b, l);
       }
       b.count = 0;
     };
@@ -639,12 +620,7 @@ void wall_forces_block(const Model& m, State& s) {
         }
         force[i] += get3(b.force, l);
         torque[i] += get3(b.torque_i, l);
-        h.flags = ContactHistory::k_touching;
-        h.shear = get3(b.shear, l);
-        if constexpr (RM == RollingModel::epsd) h.roll = get3(b.roll, l);
-        if constexpr (NM == NormalModel::hysteretic_spring || NM == NormalModel::jkr)
-          h.delta_max = b.delta_max[l];
-        if constexpr (NM == NormalModel::jkr) h.root = static_cast<float>(b.root[l]);
+        store_memory<NM, RM>(h, b, l);
       }
       b.count = 0;
     };
@@ -695,5 +671,13 @@ void wall_forces_blocks(const Model& m, State& s) {
   with_contact_models(m.normal, m.rolling,
                       [&]<NormalModel NM, RollingModel RM>() { wall_forces_block<NM, RM>(m, s); });
 }
+
+// This instruction set's entry points, for the dispatch in core/pair_forces.cpp.
+struct BlockKernels {
+  static void pairs(const Model& m, State& s, std::vector<ContactResult>* out) {
+    pair_forces_blocks(m, s, out);
+  }
+  static void walls(const Model& m, State& s) { PDEM_PAIR_ISA::wall_forces_blocks(m, s); }
+};
 
 }  // namespace pdem::PDEM_PAIR_ISA

@@ -221,34 +221,33 @@ const char* pair_kernel_name(PairKernel kernel) {
   return "?";
 }
 
-void pair_forces(const Model& m, State& s, PairKernel kernel, std::vector<ContactResult>* out) {
+namespace {
+
+// Calls f with the block kernels of `kernel`'s instruction set (a struct of static functions).
+template <class F>
+void with_block_kernels(PairKernel kernel, F&& f) {
   if (kernel == PairKernel::block) kernel = best_pair_kernel();
   switch (kernel) {
-    case PairKernel::scalar:
-      return pair_forces_scalar_all(m, s, out);
 #if PDEM_PAIR_MULTI_ISA
     case PairKernel::block_x86_64_v4:
-      return isa_v4::pair_forces_blocks(m, s, out);
+      return f(isa_v4::BlockKernels{});
     case PairKernel::block_x86_64_v3:
-      return isa_v3::pair_forces_blocks(m, s, out);
+      return f(isa_v3::BlockKernels{});
 #endif
     default:
-      return isa_baseline::pair_forces_blocks(m, s, out);
+      return f(isa_baseline::BlockKernels{});
   }
 }
 
+}  // namespace
+
+void pair_forces(const Model& m, State& s, PairKernel kernel, std::vector<ContactResult>* out) {
+  if (kernel == PairKernel::scalar) return pair_forces_scalar_all(m, s, out);
+  with_block_kernels(kernel, [&](auto k) { k.pairs(m, s, out); });
+}
+
 void wall_forces_blocks(const Model& m, State& s, PairKernel kernel) {
-  if (kernel == PairKernel::block) kernel = best_pair_kernel();
-  switch (kernel) {
-#if PDEM_PAIR_MULTI_ISA
-    case PairKernel::block_x86_64_v4:
-      return isa_v4::wall_forces_blocks(m, s);
-    case PairKernel::block_x86_64_v3:
-      return isa_v3::wall_forces_blocks(m, s);
-#endif
-    default:
-      return isa_baseline::wall_forces_blocks(m, s);
-  }
+  with_block_kernels(kernel, [&](auto k) { k.walls(m, s); });
 }
 
 void index_pair_chunks(PairList& pl, std::size_t n) {
