@@ -25,6 +25,71 @@ bool same_bits(double a, double b) {
 bool same_bits(const Vec3& a, const Vec3& b) {
   return same_bits(a.x, b.x) && same_bits(a.y, b.y) && same_bits(a.z, b.z);
 }
+bool same_memory(const ContactHistory& a, const ContactHistory& b) {
+  return same_bits(a.shear, b.shear) && same_bits(a.roll, b.roll) &&
+         same_bits(a.delta_max, b.delta_max) && a.flags == b.flags && a.root == b.root;
+}
+
+// The crowds' random draws.
+struct Draw {
+  std::mt19937_64 rng;
+  std::uniform_real_distribution<double> dist{0.0, 1.0};
+  explicit Draw(std::uint32_t seed) : rng(seed) {}
+  double u() { return dist(rng); }
+  Vec3 vec(double s) {
+    const double x = s * (2 * u() - 1), y = s * (2 * u() - 1);
+    return Vec3{x, y, s * (2 * u() - 1)};
+  }
+  // A running contact's memory: a spring or none, and a JKR seed near the root of a mid
+  // overlap, or none (closed form), or one far off.
+  ContactHistory memory(NormalModel nm) {
+    ContactHistory h;
+    h.flags = ContactHistory::k_touching;
+    h.shear = u() < 0.2 ? Vec3{} : vec(2e-4);
+    h.roll = vec(1e-5);
+    h.delta_max = nm == NormalModel::hysteretic_spring ? 2e-4 * u() : -2e-5 * u();
+    const double q = u();
+    h.root = q < 0.7 ? static_cast<float>(0.01 + 0.01 * u()) : (q < 0.85 ? 0.0f : 1.0f);
+    return h;
+  }
+};
+
+// The crowds' particle materials: a soft pellet and a stiffer grain (with yield strengths for
+// the hysteretic spring); JKR cohesion between them by default.
+Model crowd_model(std::vector<Material> extra = {}) {
+  Material soft = pellet_material();
+  Material stiff = material_from_shear("grain", 2.4e6, 0.3, 2800.0);
+  soft.yield_strength = 2e5;
+  stiff.yield_strength = 4e5;
+  std::vector<Material> mats{soft, stiff};
+  mats.insert(mats.end(), extra.begin(), extra.end());
+  return make_model(mats, Interaction{0.05, 0.3, 0.1, 1.5, 4e4, 0.3, 1.0});
+}
+
+// f(kernel, normal, rolling, seed) for every block kernel this CPU runs and every model
+// combination, seeds counting up from seed0; returns the number of kernels.
+template <class F>
+int for_every_kernel_and_model(std::uint32_t seed0, F f) {
+  const NormalModel normals[] = {NormalModel::hertz_mindlin, NormalModel::jkr,
+                                 NormalModel::hysteretic_spring, NormalModel::linear_cohesion};
+  const RollingModel rollings[] = {RollingModel::none, RollingModel::constant_torque,
+                                   RollingModel::rvd, RollingModel::epsd};
+  int kernels = 0;
+  for (PairKernel kernel :
+       {PairKernel::block_baseline, PairKernel::block_x86_64_v3, PairKernel::block_x86_64_v4}) {
+    if (!pair_kernel_supported(kernel)) continue;
+    ++kernels;
+    std::uint32_t seed = seed0;
+    for (NormalModel nm : normals)
+      for (RollingModel rm : rollings) {
+        SCOPED_TRACE(testing::Message() << pair_kernel_name(kernel) << ", normal "
+                                        << k_normal_names[static_cast<int>(nm)] << ", rolling "
+                                        << k_rolling_names[static_cast<int>(rm)]);
+        f(kernel, nm, rm, seed++);
+      }
+  }
+  return kernels;
+}
 
 // Counts of what the crowd exercised, so that a kernel that skips work cannot pass unnoticed.
 struct Coverage {
@@ -35,11 +100,7 @@ struct Coverage {
 
 Coverage compare(NormalModel nm, RollingModel rm, bool periodic, std::uint32_t seed,
                  PairKernel kernel) {
-  Material soft = pellet_material();
-  Material stiff = material_from_shear("grain", 2.4e6, 0.3, 2800.0);
-  soft.yield_strength = 2e5;
-  stiff.yield_strength = 4e5;
-  Model m = make_model({soft, stiff}, Interaction{0.05, 0.3, 0.1, 1.5, 4e4, 0.3, 1.0});
+  Model m = crowd_model();
   // Material 1 with itself: no cohesion (JKR lanes on the Hertz path) and other friction.
   set_pair(m, 1, 1, Interaction{0.4, 0.5, 0.05, 0.0, 0.0, 0.1, 1.0});
   m.normal = nm;
@@ -50,29 +111,25 @@ Coverage compare(NormalModel nm, RollingModel rm, bool periodic, std::uint32_t s
   m.periodic = {periodic, false, false};
   m.dt = 2e-5;
   m.skin = 1e-3;
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  auto vec = [&](double s) {
-    return Vec3{s * (2 * u(rng) - 1), s * (2 * u(rng) - 1), s * (2 * u(rng) - 1)};
-  };
+  Draw d(seed);
   State s;
   // Packed tight so that most neighbours touch; some particles kinematic, some removed.
   for (int k = 0; k < 600; ++k) {
     ParticleInit pi;
-    pi.material = static_cast<std::uint16_t>(u(rng) < 0.3 ? 1 : 0);
-    pi.radius = 0.003 + 0.003 * u(rng);
-    pi.pos = Vec3{box * u(rng), box * u(rng), box * u(rng)};
-    pi.vel = vec(0.5);
-    pi.omega = vec(50.0);
-    pi.fixed = u(rng) < 0.05;
+    pi.material = static_cast<std::uint16_t>(d.u() < 0.3 ? 1 : 0);
+    pi.radius = 0.003 + 0.003 * d.u();
+    pi.pos = Vec3{box * d.u(), box * d.u(), box * d.u()};
+    pi.vel = d.vec(0.5);
+    pi.omega = d.vec(50.0);
+    pi.fixed = d.u() < 0.05;
     add_particle(m, s, pi);
   }
   for (std::size_t i = 0; i < s.p.size(); ++i) {
-    s.p.force[i] = vec(0.05);  // as the wall forces leave them
-    s.p.torque[i] = vec(1e-5);
-    s.p.vel_pred[i] = s.p.vel[i] + vec(0.01);
-    s.p.omega_pred[i] = s.p.omega[i] + vec(1.0);
-    if (u(rng) < 0.02) {
+    s.p.force[i] = d.vec(0.05);  // as the wall forces leave them
+    s.p.torque[i] = d.vec(1e-5);
+    s.p.vel_pred[i] = s.p.vel[i] + d.vec(0.01);
+    s.p.omega_pred[i] = s.p.omega[i] + d.vec(1.0);
+    if (d.u() < 0.02) {
       s.p.flags[i] |= k_removed;  // as drift_and_sense() does
       s.removed_pending += 1;
     }
@@ -87,18 +144,7 @@ Coverage compare(NormalModel nm, RollingModel rm, bool periodic, std::uint32_t s
       const double reach = s.p.radius[i] + s.p.radius[j] + 1e-3;
       if (norm2(m.min_image(s.p.pos[i] - s.p.pos[j])) > reach * reach) continue;
       pl.j.push_back(j);
-      ContactHistory h;
-      const double pick = u(rng);
-      if (pick < 0.6) {  // a running contact
-        h.flags = ContactHistory::k_touching;
-        h.shear = u(rng) < 0.2 ? Vec3{} : vec(2e-4);
-        h.roll = vec(1e-5);
-        h.delta_max = nm == NormalModel::hysteretic_spring ? 2e-4 * u(rng) : -2e-5 * u(rng);
-        // A seed near the root of a mid overlap, or none (closed form), or one far off.
-        const double q = u(rng);
-        h.root = q < 0.7 ? static_cast<float>(0.01 + 0.01 * u(rng)) : (q < 0.85 ? 0.0f : 1.0f);
-      }
-      pl.history.push_back(h);
+      pl.history.push_back(d.u() < 0.6 ? d.memory(nm) : ContactHistory{});  // running, or new
     }
   }
   pl.begin[n] = static_cast<std::uint32_t>(pl.j.size());
@@ -151,9 +197,7 @@ Coverage compare(NormalModel nm, RollingModel rm, bool periodic, std::uint32_t s
     const bool result_same = same_bits(a.force_i, b.force_i) && same_bits(a.torque_i, b.torque_i) &&
                              same_bits(a.torque_j, b.torque_j) &&
                              same_bits(a.normal_force, b.normal_force);
-    const bool memory_same = same_bits(ha.shear, hb.shear) && same_bits(ha.roll, hb.roll) &&
-                             same_bits(ha.delta_max, hb.delta_max) && ha.flags == hb.flags &&
-                             ha.root == hb.root;
+    const bool memory_same = same_memory(ha, hb);
     if (!(result_same && memory_same) && cov.mismatches++ == 0)
       ADD_FAILURE() << "pair " << k << ": force x " << a.force_i.x << " (scalar) vs " << b.force_i.x
                     << " (block), root " << ha.root << " vs " << hb.root;
@@ -164,40 +208,19 @@ Coverage compare(NormalModel nm, RollingModel rm, bool periodic, std::uint32_t s
 }
 
 TEST(PairBlock, SameBitsAsTheScalarLawForEveryModel) {
-  const NormalModel normals[] = {NormalModel::hertz_mindlin, NormalModel::jkr,
-                                 NormalModel::hysteretic_spring, NormalModel::linear_cohesion};
-  const RollingModel rollings[] = {RollingModel::none, RollingModel::constant_torque,
-                                   RollingModel::rvd, RollingModel::epsd};
-  int kernels = 0;
-  for (PairKernel kernel :
-       {PairKernel::block_baseline, PairKernel::block_x86_64_v3, PairKernel::block_x86_64_v4}) {
-    if (!pair_kernel_supported(kernel)) continue;
-    ++kernels;
-    std::uint32_t seed = 1;
-    for (NormalModel nm : normals)
-      for (RollingModel rm : rollings) {
-        SCOPED_TRACE(testing::Message() << pair_kernel_name(kernel) << ", normal "
-                                        << k_normal_names[static_cast<int>(nm)] << ", rolling "
-                                        << k_rolling_names[static_cast<int>(rm)]);
+  const int kernels = for_every_kernel_and_model(
+      1, [](PairKernel kernel, NormalModel nm, RollingModel rm, std::uint32_t seed) {
         const Coverage cov = compare(nm, rm, seed % 2 == 0, seed, kernel);
-        ++seed;
         EXPECT_EQ(cov.mismatches, 0);
         EXPECT_GT(cov.contacts, 300);
         if (nm == NormalModel::jkr || nm == NormalModel::linear_cohesion) {
           EXPECT_GT(cov.pulling, 20);
         }
-      }
-  }
+      });
   EXPECT_GE(kernels, 1);
   std::printf("kernels compared with the scalar law: %d; the run uses %s\n", kernels,
               pair_kernel_name(PairKernel::block));
 }
-
-}  // namespace
-}  // namespace pdem::test
-
-namespace pdem::test {
-namespace {
 
 // The wall stage in blocks against the scalar one, on a crowd around a plane (a belt), a
 // frictionless plane, a box, a rectangle and two turning rolls: each particle's force and torque
@@ -208,13 +231,9 @@ struct WallCoverage {
 };
 
 WallCoverage compare_walls(NormalModel nm, RollingModel rm, std::uint32_t seed, PairKernel kernel) {
-  Material soft = pellet_material();
-  Material stiff = material_from_shear("grain", 2.4e6, 0.3, 2800.0);
-  soft.yield_strength = 2e5;
-  stiff.yield_strength = 4e5;
   Material steel = steel_material();
   steel.yield_strength = 1e9;
-  Model m = make_model({soft, stiff, steel}, Interaction{0.05, 0.3, 0.1, 1.5, 4e4, 0.3, 1.0});
+  Model m = crowd_model({steel});
   set_pair(m, 1, 2, Interaction{0.4, 0.5, 0.05, 0.0, 0.0, 0.1, 1.0});  // no cohesion
   m.normal = nm;
   m.rolling = rm;
@@ -238,42 +257,31 @@ WallCoverage compare_walls(NormalModel nm, RollingModel rm, std::uint32_t seed, 
   for (double y : {0.015, 0.045})
     m.cylinders.push_back(CylinderWall{Vec3{0.03, y, 0.045}, Vec3{1, 0, 0}, 0.008, 0.02,
                                        y < 0.03 ? 8.0 : -8.0, WallCommon{2, false}});
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  auto vec = [&](double s) {
-    return Vec3{s * (2 * u(rng) - 1), s * (2 * u(rng) - 1), s * (2 * u(rng) - 1)};
-  };
+  Draw d(seed);
   State s;
   for (int k = 0; k < 1500; ++k) {
     ParticleInit pi;
-    pi.material = static_cast<std::uint16_t>(u(rng) < 0.3 ? 1 : 0);
-    pi.radius = 0.002 + 0.002 * u(rng);
-    pi.pos = Vec3{box * u(rng), box * u(rng), box * u(rng)};
-    pi.vel = vec(0.5);
-    pi.omega = vec(50.0);
-    pi.fixed = u(rng) < 0.03;
+    pi.material = static_cast<std::uint16_t>(d.u() < 0.3 ? 1 : 0);
+    pi.radius = 0.002 + 0.002 * d.u();
+    pi.pos = Vec3{box * d.u(), box * d.u(), box * d.u()};
+    pi.vel = d.vec(0.5);
+    pi.omega = d.vec(50.0);
+    pi.fixed = d.u() < 0.03;
     add_particle(m, s, pi);
   }
   s.time = 0.0;
   rebuild_neighbours(m, s);
   for (std::size_t i = 0; i < s.p.size(); ++i) {
-    s.p.vel_pred[i] = s.p.vel[i] + vec(0.01);
-    s.p.omega_pred[i] = s.p.omega[i] + vec(1.0);
-    if (u(rng) < 0.02) {
+    s.p.vel_pred[i] = s.p.vel[i] + d.vec(0.01);
+    s.p.omega_pred[i] = s.p.omega[i] + d.vec(1.0);
+    if (d.u() < 0.02) {
       s.p.flags[i] |= k_removed;
       s.removed_pending += 1;
     }
   }
   WallList& wl = s.walls;
-  for (auto& h : wl.history) {
-    if (u(rng) < 0.5) continue;  // a new contact, or none
-    h.flags = ContactHistory::k_touching;
-    h.shear = u(rng) < 0.2 ? Vec3{} : vec(2e-4);
-    h.roll = vec(1e-5);
-    h.delta_max = nm == NormalModel::hysteretic_spring ? 2e-4 * u(rng) : -2e-5 * u(rng);
-    const double q = u(rng);
-    h.root = q < 0.7 ? static_cast<float>(0.01 + 0.01 * u(rng)) : (q < 0.85 ? 0.0f : 1.0f);
-  }
+  for (auto& h : wl.history)
+    if (d.u() >= 0.5) h = d.memory(nm);  // running (else a new contact, or none)
   EXPECT_GT(wl.elem.size(), 300u);
   State ref = s;
   wall_forces(m, ref, PairKernel::scalar);
@@ -287,9 +295,7 @@ WallCoverage compare_walls(NormalModel nm, RollingModel rm, std::uint32_t seed, 
     }
   for (std::size_t k = 0; k < wl.elem.size(); ++k) {
     const ContactHistory &ha = ref.walls.history[k], &hb = wl.history[k];
-    if (!(same_bits(ha.shear, hb.shear) && same_bits(ha.roll, hb.roll) &&
-          same_bits(ha.delta_max, hb.delta_max) && ha.flags == hb.flags && ha.root == hb.root) &&
-        cov.mismatches++ == 0)
+    if (!same_memory(ha, hb) && cov.mismatches++ == 0)
       ADD_FAILURE() << "wall contact " << k << ": memory differs";
     if (ha.flags != 0) ++cov.contacts;
   }
@@ -297,26 +303,12 @@ WallCoverage compare_walls(NormalModel nm, RollingModel rm, std::uint32_t seed, 
 }
 
 TEST(PairBlock, WallsSameBitsAsTheScalarLawForEveryModel) {
-  const NormalModel normals[] = {NormalModel::hertz_mindlin, NormalModel::jkr,
-                                 NormalModel::hysteretic_spring, NormalModel::linear_cohesion};
-  const RollingModel rollings[] = {RollingModel::none, RollingModel::constant_torque,
-                                   RollingModel::rvd, RollingModel::epsd};
-  int kernels = 0;
-  for (PairKernel kernel :
-       {PairKernel::block_baseline, PairKernel::block_x86_64_v3, PairKernel::block_x86_64_v4}) {
-    if (!pair_kernel_supported(kernel)) continue;
-    ++kernels;
-    std::uint32_t seed = 100;
-    for (NormalModel nm : normals)
-      for (RollingModel rm : rollings) {
-        SCOPED_TRACE(testing::Message() << pair_kernel_name(kernel) << ", normal "
-                                        << k_normal_names[static_cast<int>(nm)] << ", rolling "
-                                        << k_rolling_names[static_cast<int>(rm)]);
-        const WallCoverage cov = compare_walls(nm, rm, seed++, kernel);
+  const int kernels = for_every_kernel_and_model(
+      100, [](PairKernel kernel, NormalModel nm, RollingModel rm, std::uint32_t seed) {
+        const WallCoverage cov = compare_walls(nm, rm, seed, kernel);
         EXPECT_EQ(cov.mismatches, 0);
         EXPECT_GT(cov.contacts, 100);
-      }
-  }
+      });
   EXPECT_GE(kernels, 1);
 }
 
