@@ -9,8 +9,8 @@
 namespace pdem::PDEM_PAIR_ISA {
 
 // One side's particle data for every lane of a block (idx: the lane's particle on that side).
-inline void gather_side(int nl, const Particles& p, const std::uint32_t* idx, double* r,
-                        double* mass, double* inv_m, double* in, double (*v)[k_block_lanes],
+inline void gather_side(const Particles& p, const std::uint32_t* idx, double* r, double* mass,
+                        double* inv_m, double* in, double (*v)[k_block_lanes],
                         double (*w)[k_block_lanes], double (*pv)[k_block_lanes],
                         double (*pw)[k_block_lanes]) {
   const double* radius = p.radius.data();
@@ -22,7 +22,7 @@ inline void gather_side(int nl, const Particles& p, const std::uint32_t* idx, do
   const Vec3* vel_pred = p.vel_pred.data();
   const Vec3* omega_pred = p.omega_pred.data();
 #pragma omp simd
-  for (int l = 0; l < nl; ++l) {
+  for (int l = 0; l < k_block_lanes; ++l) {
     const std::uint32_t i = idx[l];
     r[l] = radius[i];
     mass[l] = pmass[i];
@@ -43,6 +43,34 @@ inline void gather_side(int nl, const Particles& p, const std::uint32_t* idx, do
   }
 }
 
+// A partial block's unused lanes repeat lane 0's inputs, so that the kernel runs over every lane
+// (loops of a fixed count) on valid indices; their results are not read.
+template <bool Wall>
+inline void pad_block(PairBlock& b) {
+  for (int l = b.count; l < k_block_lanes; ++l) {
+    b.pair[l] = b.pair[0];
+    b.i[l] = b.i[0];
+    b.param[l] = b.param[0];
+    if constexpr (Wall) {
+      b.fric[l] = b.fric[0];
+      b.nx[l] = b.nx[0];
+      b.ny[l] = b.ny[0];
+      b.nz[l] = b.nz[0];
+      b.dist[l] = b.dist[0];
+      for (int a = 0; a < 3; ++a) {
+        b.vj[a][l] = b.vj[a][0];
+        b.wj[a][l] = b.wj[a][0];
+      }
+    } else {
+      b.j[l] = b.j[0];
+      b.dx[l] = b.dx[0];
+      b.dy[l] = b.dy[0];
+      b.dz[l] = b.dz[0];
+      b.d2[l] = b.d2[0];
+    }
+  }
+}
+
 // Gather what the law needs by index (vector gathers where the CPU has them), then settle which
 // contacts are on: the scalar law's decisions of classify(), here lane by lane. Wall contacts
 // (Wall): particle i against a wall whose hit the caller filled in (normal in nx..nz, distance in
@@ -51,13 +79,13 @@ inline void gather_side(int nl, const Particles& p, const std::uint32_t* idx, do
 template <NormalModel NM, RollingModel RM, bool Wall = false>
 void gather_block(PairBlock& b, const Particles& p, const PairParams* table,
                   const ContactHistory* hist) {
-  const int nl = b.count;
-  gather_side(nl, p, b.i, b.ri, b.mass_i, b.inv_m_i, b.in_i, b.vi, b.wi, b.pvi, b.pwi);
+  constexpr int nl = k_block_lanes;  // every lane (pad_block() fills a partial block)
+  gather_side(p, b.i, b.ri, b.mass_i, b.inv_m_i, b.in_i, b.vi, b.wi, b.pvi, b.pwi);
   if constexpr (Wall) {
 #pragma omp simd
     for (int l = 0; l < nl; ++l) b.in_j[l] = 0.0;  // rigid
   } else {
-    gather_side(nl, p, b.j, b.rj, b.mass_j, b.inv_m_j, b.in_j, b.vj, b.wj, b.pvj, b.pwj);
+    gather_side(p, b.j, b.rj, b.mass_j, b.inv_m_j, b.in_j, b.vj, b.wj, b.pvj, b.pwj);
   }
 #pragma omp simd
   for (int l = 0; l < nl; ++l) {
@@ -142,7 +170,7 @@ void gather_block(PairBlock& b, const Particles& p, const PairParams* table,
 // Evaluate the block's contacts; lanes not active compute values nobody reads.
 template <NormalModel NM, RollingModel RM, bool Wall = false>
 void evaluate_pair_block(PairBlock& b, double dt) {
-  const int nl = b.count;
+  constexpr int nl = k_block_lanes;  // every lane (pad_block() fills a partial block)
   // Geometry and kinematics (pair_forces' ContactGeometry; for walls wall_forces_impl()'s).
   if constexpr (Wall) {
 #pragma omp simd
@@ -496,6 +524,7 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
     PairBlock b;
     std::uint32_t end = 0;  // one past the chunk's last particle
     auto flush = [&] {
+      pad_block<false>(b);
       gather_block<NM, RM>(b, p, m.pairs.data(), pl.history.data());
       evaluate_pair_block<NM, RM>(b, dt);
       for (int l = 0; l < b.count; ++l) {
@@ -533,11 +562,8 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
           if constexpr ((k_mask & 4) != 0) dz = wrap(dz, len.z);
           const double d2 = dx * dx + dy * dy + dz * dz;
           const double reach = ri + p.radius[j];
-          if (pl.history[k].flags == 0 && d2 > reach * reach * (1.0 + 1e-14)) continue;  // apart
-          if (any_removed && ((p.flags[i] | p.flags[j]) & k_removed)) {
-            clear_pair(pl, j, k, end, out);
-            continue;
-          }
+          // Written to the next lane whether or not it is kept: the lane counts only when the
+          // pair is not apart (without a branch, which ~1 pair in 5 would mispredict).
           const int l = b.count;
           b.pair[l] = k;
           b.i[l] = i;
@@ -547,7 +573,13 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
           b.dy[l] = dy;
           b.dz[l] = dz;
           b.d2[l] = d2;
-          if (++b.count == k_block_lanes) flush();
+          bool keep = (pl.history[k].flags != 0) | !(d2 > reach * reach * (1.0 + 1e-14));
+          if (any_removed && keep && ((p.flags[i] | p.flags[j]) & k_removed)) {
+            clear_pair(pl, j, k, end, out);
+            keep = false;
+          }
+          b.count += keep ? 1 : 0;
+          if (b.count == k_block_lanes) flush();
         }
       }
     };
@@ -609,6 +641,7 @@ void wall_forces_block(const Model& m, State& s) {
   {
     PairBlock b;
     auto flush = [&] {
+      pad_block<true>(b);
       gather_block<NM, RM, true>(b, p, m.pairs.data(), wl.history.data());
       evaluate_pair_block<NM, RM, true>(b, dt);
       for (int l = 0; l < b.count; ++l) {
