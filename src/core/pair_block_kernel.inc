@@ -544,44 +544,59 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
     // The rows of particles i0..i1 - 1; the minimum image along the periodic axes in `k_mask`
     // only (the same operations as apart() and Model::min_image).
     const Vec3 len{m.period(0), m.period(1), m.period(2)};
+    // Everything the loop reads through local pointers and the lane count in a local: flush()
+    // is a call, after which the compiler would otherwise reload them from memory.
+    const Vec3* pos = p.pos.data();
+    const double* radius = p.radius.data();
+    const std::uint16_t* material = p.material.data();
+    const std::uint8_t* pflags = p.flags.data();
+    const std::uint32_t* row_begin = pl.begin.data();
+    const std::uint32_t* partner = pl.j.data();
+    const ContactHistory* history = pl.history.data();
     auto rows = [&](auto mask_c, std::uint32_t i0, std::uint32_t i1) {
       constexpr int k_mask = decltype(mask_c)::value;
       auto wrap = [](double d, double l) {
         return d > 0.5 * l ? d - l : (d < -0.5 * l ? d + l : d);
       };
+      int count = b.count;
       for (std::uint32_t i = i0; i < i1; ++i) {
-        const std::uint32_t row = p.material[i] * nmat;
-        const Vec3 xi = p.pos[i];
-        const double ri = p.radius[i];
-        for (std::uint32_t k = pl.begin[i]; k < pl.begin[i + 1]; ++k) {
-          const std::uint32_t j = pl.j[k];
-          const Vec3 xj = p.pos[j];
-          double dx = xi.x - xj.x, dy = xi.y - xj.y, dz = xi.z - xj.z;
+        const std::uint32_t row = material[i] * nmat;
+        const double xix = pos[i].x, xiy = pos[i].y, xiz = pos[i].z;
+        const double ri = radius[i];
+        const std::uint32_t k1 = row_begin[i + 1];
+        for (std::uint32_t k = row_begin[i]; k < k1; ++k) {
+          const std::uint32_t j = partner[k];
+          double dx = xix - pos[j].x, dy = xiy - pos[j].y, dz = xiz - pos[j].z;
           if constexpr ((k_mask & 1) != 0) dx = wrap(dx, len.x);
           if constexpr ((k_mask & 2) != 0) dy = wrap(dy, len.y);
           if constexpr ((k_mask & 4) != 0) dz = wrap(dz, len.z);
           const double d2 = dx * dx + dy * dy + dz * dz;
-          const double reach = ri + p.radius[j];
+          const double reach = ri + radius[j];
           // Written to the next lane whether or not it is kept: the lane counts only when the
           // pair is not apart (without a branch, which ~1 pair in 5 would mispredict).
-          const int l = b.count;
+          const int l = count;
           b.pair[l] = k;
           b.i[l] = i;
           b.j[l] = j;
-          b.param[l] = row + p.material[j];
+          b.param[l] = row + material[j];
           b.dx[l] = dx;
           b.dy[l] = dy;
           b.dz[l] = dz;
           b.d2[l] = d2;
-          bool keep = (pl.history[k].flags != 0) | !(d2 > reach * reach * (1.0 + 1e-14));
-          if (any_removed && keep && ((p.flags[i] | p.flags[j]) & k_removed)) {
+          bool keep = (history[k].flags != 0) | !(d2 > reach * reach * (1.0 + 1e-14));
+          if (any_removed && keep && ((pflags[i] | pflags[j]) & k_removed)) {
             clear_pair(pl, j, k, end, out);
             keep = false;
           }
-          b.count += keep ? 1 : 0;
-          if (b.count == k_block_lanes) flush();
+          count += keep ? 1 : 0;
+          if (count == k_block_lanes) {
+            b.count = count;
+            flush();
+            count = 0;
+          }
         }
       }
+      b.count = count;
     };
     const int mask = (m.periodic[0] ? 1 : 0) | (m.periodic[1] ? 2 : 0) | (m.periodic[2] ? 4 : 0);
 #pragma omp for schedule(dynamic, 1) nowait
