@@ -102,12 +102,8 @@ void gather_block(PairBlock& b, const Particles& p, const PairParams* table,
     b.root[l] = h.root;
     b.touching[l] = h.flags != 0 ? 1.0 : 0.0;
   }
-  // Most blocks have one pair type (one pellet material): every lane reads the same table entry.
-  bool uniform = true;
-  for (int l = 1; l < nl; ++l) uniform &= b.param[l] == b.param[0];
-#pragma omp simd
-  for (int l = 0; l < nl; ++l) {
-    const PairParams& pp = table[uniform ? b.param[0] : b.param[l]];
+  // Most blocks have one pair type (one pellet material): one entry broadcast to every lane.
+  auto params = [&](int l, const PairParams& pp) {
     b.e_star[l] = pp.e_star;
     b.g_star[l] = pp.g_star;
     b.mu_s[l] = pp.mu_s;
@@ -122,6 +118,16 @@ void gather_block(PairBlock& b, const Particles& p, const PairParams* table,
     }
     if constexpr (NM == NormalModel::linear_cohesion) b.cohesion[l] = pp.cohesion;
     if constexpr (RM == RollingModel::epsd) b.rolling_damping[l] = pp.rolling_damping;
+  };
+  bool uniform = true;
+  for (int l = 1; l < nl; ++l) uniform &= b.param[l] == b.param[0];
+  if (uniform) {
+    const PairParams pp = table[b.param[0]];
+#pragma omp simd
+    for (int l = 0; l < nl; ++l) params(l, pp);
+  } else {
+#pragma omp simd
+    for (int l = 0; l < nl; ++l) params(l, table[b.param[l]]);
   }
   if constexpr (Wall) {
 #pragma omp simd
