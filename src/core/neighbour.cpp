@@ -160,25 +160,25 @@ double effective_skin(const Model& model, double max_radius) {
   return std::max(model.skin, 1.2 * max_attached_gap(model, max_radius));
 }
 
-bool skin_exceeded(const Model& model, const State& state) {
-  const auto& p = state.p;
+bool lists_outdated(const Model& model, const State& state) {
   // Moving meshes have half the least skin; each particle its own shares (skin_half, wall_half).
-  const double elapsed = state.time - state.rebuild_time;
-  if (max_wall_travel(model, elapsed) > 0.5 * model.skin) return true;
-  if (state.skin_half.size() != p.size() || state.wall_half.size() != p.size()) return true;
+  if (max_wall_travel(model, state.time - state.rebuild_time) > 0.5 * model.skin) return true;
+  return state.skin_half.size() != state.p.size() || state.wall_half.size() != state.p.size();
+}
+
+bool skin_exceeded(const Model& model, const State& state) {
+  if (lists_outdated(model, state)) return true;
+  const auto& p = state.p;
   const long n = static_cast<long>(p.size());
   const double* lim = state.skin_half.data();
   const double* lim_w = state.wall_half.data();
-  const Vec3 carried = state.skin_frame_velocity * elapsed;
+  const Vec3 carried = state.skin_frame_velocity * (state.time - state.rebuild_time);
   int exceeded = 0;
   const bool per = model.any_periodic();
 #pragma omp parallel for schedule(static) reduction(| : exceeded) if (n > k_parallel_min)
-  for (long i = 0; i < n; ++i) {
-    Vec3 d = p.pos[i] - p.pos_at_rebuild[i];
-    if (per) d = model.min_image(d);
-    const bool out = norm2(d - carried) > lim[i] * lim[i] || norm2(d) > lim_w[i] * lim_w[i];
-    exceeded |= out ? 1 : 0;
-  }
+  for (long i = 0; i < n; ++i)
+    exceeded |=
+        past_skin(model, per, p.pos[i], p.pos_at_rebuild[i], carried, lim[i], lim_w[i]) ? 1 : 0;
   return exceeded != 0;
 }
 

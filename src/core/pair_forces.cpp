@@ -281,14 +281,9 @@ void add_deferred_forces(State& s) {
   const long n = static_cast<long>(p.size());
 #pragma omp parallel for schedule(static) if (n > k_parallel_min)
   for (long i = 0; i < n; ++i) {
-    const std::uint32_t r0 = pl.cross_begin[i], r1 = pl.cross_begin[i + 1];
-    if (r0 == r1) continue;
+    if (pl.cross_begin[i] == pl.cross_begin[i + 1]) continue;
     Vec3 f = p.force[i], t = p.torque[i];
-    for (std::uint32_t r = r0; r < r1; ++r) {
-      const DeferredForce& c = pl.deferred[pl.cross_pair[r]];
-      f -= c.force_i;
-      t += c.torque_j;
-    }
+    add_deferred_of(pl, static_cast<std::size_t>(i), f, t);
     p.force[i] = f;
     p.torque[i] = t;
   }

@@ -35,6 +35,15 @@ void wall_forces_blocks(const Model& model, State& state, PairKernel kernel = Pa
 // The j shares of the pairs crossing chunks, each particle's in ascending pair order.
 void add_deferred_forces(State& state);
 
+// Those of particle i added to f and t (add_deferred_forces() for one particle).
+inline void add_deferred_of(const PairList& pl, std::size_t i, Vec3& f, Vec3& t) {
+  for (std::uint32_t r = pl.cross_begin[i]; r < pl.cross_begin[i + 1]; ++r) {
+    const DeferredForce& c = pl.deferred[pl.cross_pair[r]];
+    f -= c.force_i;
+    t += c.torque_j;
+  }
+}
+
 // Chunk size, zeroed deferred slots and the cross-chunk index of a freshly built pair list.
 void index_pair_chunks(PairList& pairs, std::size_t n);
 

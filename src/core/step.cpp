@@ -149,21 +149,26 @@ void evaluate_forces(const Model& m, State& s) {
   add_deferred_forces(s);
 }
 
-// The first half-kick, which also predicts the velocities at the coming force evaluation's time
-// for the dashpots: half a step on from the half-step velocities with the same force.
-void half_kick_predict(const Model& m, State& s) {
+// The forces, then in one pass over the particles their deferred pair shares and the second
+// half-kick with the finished force.
+void evaluate_forces_and_kick(const Model& m, State& s) {
+  compute_contacts(m, s);
+  PhaseTimer pt(s, k_gather);
   Particles& p = s.p;
+  const PairList& pl = s.pairs;
   const double h = 0.5 * m.dt;
   const long n = static_cast<long>(p.size());
 #pragma omp parallel for schedule(static) if (n > k_parallel_min)
-  for (long i = 0; i < n; ++i) {
-    const Vec3 dv = p.force[i] * (h * p.inv_mass[i]);
-    const Vec3 dw = p.torque[i] * (h * p.inv_inertia[i]);
-    const Vec3 v = p.vel[i] + dv, w = p.omega[i] + dw;
-    p.vel[i] = v;
-    p.omega[i] = w;
-    p.vel_pred[i] = v + dv;
-    p.omega_pred[i] = w + dw;
+  for (long il = 0; il < n; ++il) {
+    const auto i = static_cast<std::size_t>(il);
+    Vec3 f = p.force[i], t = p.torque[i];
+    if (pl.cross_begin[i] != pl.cross_begin[i + 1]) {
+      add_deferred_of(pl, i, f, t);
+      p.force[i] = f;
+      p.torque[i] = t;
+    }
+    p.vel[i] += f * (h * p.inv_mass[i]);
+    p.omega[i] += t * (h * p.inv_inertia[i]);
   }
 }
 
@@ -177,55 +182,37 @@ void predict(const Model& m, State& s) {
   }
 }
 
-void half_kick(const Model& m, State& s) {
-  Particles& p = s.p;
-  const double h = 0.5 * m.dt;
-  const long n = static_cast<long>(p.size());
-#pragma omp parallel for schedule(static) if (n > k_parallel_min)
-  for (long i = 0; i < n; ++i) {
-    p.vel[i] += p.force[i] * (h * p.inv_mass[i]);
-    p.omega[i] += p.torque[i] * (h * p.inv_inertia[i]);
-  }
-}
-
 bool in_box(const Vec3& x, const Vec3& lo, const Vec3& hi) {
   return x.x >= lo.x && x.x <= hi.x && x.y >= lo.y && x.y <= hi.y && x.z >= lo.z && x.z <= hi.z;
 }
 
-// Drift, wrap periodic axes, then let the domain and the sinks take the particles they hold:
-// lost (left the domain) or collected (centre inside a sink box), recorded in id order.
-void drift_and_sense(const Model& m, State& s) {
-  Particles& p = s.p;
-  const long n = static_cast<long>(p.size());
-  auto& where = s.scratch_order;  // 0: stays, 1: lost, 2 + k: sink k
-  where.assign(p.size(), 0);
-  int any = 0;
-#pragma omp parallel for schedule(static) reduction(| : any) if (n > k_parallel_min)
-  for (long i = 0; i < n; ++i) {
-    if (p.flags[i] & k_removed) continue;
-    Vec3 x = p.pos[i] + p.vel[i] * m.dt;
-    bool out = false;
-    for (int a = 0; a < 3; ++a) {
-      if (m.periodic[a]) {
-        const double len = m.period(a);
-        if (x[a] < m.domain_min[a])
-          x[a] += len;
-        else if (x[a] >= m.domain_max[a])
-          x[a] -= len;
-      } else if (x[a] < m.domain_min[a] || x[a] > m.domain_max[a]) {
-        out = true;
-      }
+// Moves pos by v over one step, wrapped on periodic axes; what takes the particle there: 0
+// none, 1 out of the domain, 2 + k sink k.
+inline std::uint32_t drift_one(const Model& m, Vec3& pos, const Vec3& v) {
+  Vec3 x = pos + v * m.dt;
+  bool out = false;
+  for (int a = 0; a < 3; ++a) {
+    if (m.periodic[a]) {
+      const double len = m.period(a);
+      if (x[a] < m.domain_min[a])
+        x[a] += len;
+      else if (x[a] >= m.domain_max[a])
+        x[a] -= len;
+    } else if (x[a] < m.domain_min[a] || x[a] > m.domain_max[a]) {
+      out = true;
     }
-    p.pos[i] = x;
-    std::uint32_t w = out ? 1u : 0u;
-    if (w == 0) {
-      const int k = find_sink(m.sink_index, x);
-      if (k >= 0) w = 2u + static_cast<std::uint32_t>(k);
-    }
-    where[i] = w;
-    any |= w != 0;
   }
-  if (!any) return;
+  pos = x;
+  if (out) return 1u;
+  const int k = find_sink(m.sink_index, x);
+  return k >= 0 ? 2u + static_cast<std::uint32_t>(k) : 0u;
+}
+
+// The particles kick_drift_sense() found taken (scratch_order nonzero), in id order: counted as
+// lost or recorded by their sink, then flagged removed and stopped.
+void take_sensed(const Model& m, State& s) {
+  Particles& p = s.p;
+  const auto& where = s.scratch_order;
   std::vector<std::uint32_t> taken;
   for (std::size_t i = 0; i < p.size(); ++i)
     if (where[i]) taken.push_back(static_cast<std::uint32_t>(i));
@@ -245,6 +232,44 @@ void drift_and_sense(const Model& m, State& s) {
     p.vel[i] = p.omega[i] = Vec3{};
     s.removed_pending += 1;
   }
+}
+
+// In one pass over the particles: the first half-kick, which also predicts the velocities at the
+// coming force evaluation's time for the dashpots (half a step on from the half-step velocities
+// with the same force); the drift, wrapped on periodic axes; the skin test at the new positions
+// (past_skin(), as skin_exceeded() makes it). Then the domain and the sinks take the particles
+// they hold: lost (left the domain) or collected (centre inside a sink box), recorded in id
+// order. True when the neighbour lists must be rebuilt for the particles' moves.
+bool kick_drift_sense(const Model& m, State& s) {
+  Particles& p = s.p;
+  const long n = static_cast<long>(p.size());
+  const double h = 0.5 * m.dt;
+  auto& where = s.scratch_order;  // 0: stays, 1: lost, 2 + k: sink k
+  where.resize(p.size());
+  // Particles inserted since the rebuild have no shares: the lists are rebuilt anyway.
+  const bool test = s.skin_half.size() == p.size() && s.wall_half.size() == p.size();
+  const double* lim = s.skin_half.data();
+  const double* lim_w = s.wall_half.data();
+  const double t_next = static_cast<double>(s.step + 1) * m.dt;  // s.time after this step
+  const Vec3 carried = s.skin_frame_velocity * (t_next - s.rebuild_time);
+  const bool per = m.any_periodic();
+  int any = 0, moved = 0;
+#pragma omp parallel for schedule(static) reduction(| : any, moved) if (n > k_parallel_min)
+  for (long i = 0; i < n; ++i) {
+    const Vec3 dv = p.force[i] * (h * p.inv_mass[i]);
+    const Vec3 dw = p.torque[i] * (h * p.inv_inertia[i]);
+    const Vec3 v = p.vel[i] + dv, w = p.omega[i] + dw;
+    p.vel[i] = v;
+    p.omega[i] = w;
+    p.vel_pred[i] = v + dv;
+    p.omega_pred[i] = w + dw;
+    where[i] = 0;
+    if (!(p.flags[i] & k_removed)) where[i] = drift_one(m, p.pos[i], v);
+    any |= where[i] != 0;
+    if (test) moved |= past_skin(m, per, p.pos[i], p.pos_at_rebuild[i], carried, lim[i], lim_w[i]);
+  }
+  if (any) take_sensed(m, s);
+  return moved != 0 || !test;
 }
 
 // Factories insert their batch: the mass owed by the rate, class by class so that every class's
@@ -363,22 +388,21 @@ void initialize(const Model& m, State& s) {
 }
 
 void step(const Model& m, State& s) {
+  bool moved = false;
   {
     PhaseTimer pt(s, k_integrate);
-    half_kick_predict(m, s);
-    drift_and_sense(m, s);
+    moved = kick_drift_sense(m, s);
   }
   s.step += 1;
   s.time = static_cast<double>(s.step) * m.dt;
   pose_meshes(m, s);
   {
     PhaseTimer pt(s, k_rebuild);
-    if (s.needs_rebuild || skin_exceeded(m, s)) rebuild_neighbours(m, s);
+    if (s.needs_rebuild || moved || lists_outdated(m, s)) rebuild_neighbours(m, s);
   }
-  evaluate_forces(m, s);
+  evaluate_forces_and_kick(m, s);
   {
     PhaseTimer pt(s, k_integrate);
-    half_kick(m, s);
     run_factories(m, s);
   }
 }
