@@ -537,7 +537,7 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
         const std::uint32_t k = b.pair[l];
         ContactHistory& h = pl.history[k];
         if (b.active[l] == 0.0) {
-          clear_pair(pl, b.j[l], k, end, out);
+          clear_pair(pl, b.i[l], b.j[l], k, end, out);
           continue;
         }
         const Vec3 f = get3(b.force, l), ti = get3(b.torque_i, l), tj = get3(b.torque_j, l);
@@ -591,7 +591,7 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
           b.d2[l] = d2;
           bool keep = (history[k].flags != 0) | !(d2 > reach * reach * (1.0 + 1e-14));
           if (any_removed && keep && ((pflags[i] | pflags[j]) & k_removed)) {
-            clear_pair(pl, j, k, end, out);
+            clear_pair(pl, i, j, k, end, out);
             keep = false;
           }
           count += keep ? 1 : 0;

@@ -75,15 +75,15 @@ inline void add_pair(Vec3* force, Vec3* torque, PairList& pl, std::uint32_t i, s
     force[j] -= f;
     torque[j] += tj;
   } else {
-    pl.deferred[k] = DeferredForce{f, tj};
+    pl.slot(i, k) = DeferredForce{f, tj};
   }
 }
 
 // A pair cleared this step hands nothing on; its deferred slot (if it crosses) goes back to zero.
-inline void clear_pair(PairList& pl, std::uint32_t j, std::uint32_t k, std::uint32_t end,
-                       std::vector<ContactResult>* out) {
+inline void clear_pair(PairList& pl, std::uint32_t i, std::uint32_t j, std::uint32_t k,
+                       std::uint32_t end, std::vector<ContactResult>* out) {
   pl.history[k] = ContactHistory{};
-  if (j >= end) pl.deferred[k] = DeferredForce{};
+  if (j >= end) pl.slot(i, k) = DeferredForce{};
   if (out) (*out)[k] = ContactResult{};
 }
 
@@ -109,7 +109,7 @@ void pair_forces_scalar(const Model& m, State& s, std::vector<ContactResult>* ou
         const PairCase pc = classify<NM>(m, p, per, i, j, h, d, d2, dist, overlap);
         if (pc == PairCase::apart) continue;
         if (pc == PairCase::cleared) {
-          clear_pair(pl, j, k, i1, out);
+          clear_pair(pl, i, j, k, i1, out);
           continue;
         }
         const double ri = p.radius[i], rj = p.radius[j];
@@ -252,27 +252,32 @@ void wall_forces_blocks(const Model& m, State& s, PairKernel kernel) {
 
 void index_pair_chunks(PairList& pl, std::size_t n) {
   pl.chunk = pair_chunk_size(n);
-  pl.deferred.assign(pl.j.size(), DeferredForce{});
   pl.cross_begin.assign(n + 1, 0);
+  pl.cross_off.resize(n);
   const auto nu = static_cast<std::uint32_t>(n);
   // Rows ascend in j: a row's cross pairs are its tail from the first j past the chunk's end.
-  std::vector<std::uint32_t>& tail = pl.cross_pair;  // first cross pair of each row, for now
+  std::vector<std::uint32_t>& tail = pl.cross_slot;  // first cross pair of each row, for now
   tail.resize(n);
+  std::uint32_t slots = 0;
   for (std::uint32_t i0 = 0; i0 < nu; i0 += pl.chunk) {
     const std::uint32_t end = std::min(nu, i0 + pl.chunk);
     for (std::uint32_t i = i0; i < end; ++i) {
       std::uint32_t k = pl.begin[i + 1];
       while (k > pl.begin[i] && pl.j[k - 1] >= end) --k;
       tail[i] = k;
+      pl.cross_off[i] = slots - k;  // modulo 2^32: k + cross_off[i] is the slot
+      slots += pl.begin[i + 1] - k;
       for (std::uint32_t q = k; q < pl.begin[i + 1]; ++q) pl.cross_begin[pl.j[q] + 1] += 1;
     }
   }
+  pl.deferred.assign(slots, DeferredForce{});
   for (std::size_t i = 0; i < n; ++i) pl.cross_begin[i + 1] += pl.cross_begin[i];
   std::vector<std::uint32_t> fill(pl.cross_begin.begin(), pl.cross_begin.end() - 1);
   std::vector<std::uint32_t> cross(pl.cross_begin[n]);
   for (std::uint32_t i = 0; i < nu; ++i)
-    for (std::uint32_t k = tail[i]; k < pl.begin[i + 1]; ++k) cross[fill[pl.j[k]]++] = k;
-  pl.cross_pair.swap(cross);
+    for (std::uint32_t k = tail[i]; k < pl.begin[i + 1]; ++k)
+      cross[fill[pl.j[k]]++] = k + pl.cross_off[i];
+  pl.cross_slot.swap(cross);
 }
 
 void add_deferred_forces(State& s) {

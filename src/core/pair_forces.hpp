@@ -38,7 +38,7 @@ void add_deferred_forces(State& state);
 // Those of particle i added to f and t (add_deferred_forces() for one particle).
 inline void add_deferred_of(const PairList& pl, std::size_t i, Vec3& f, Vec3& t) {
   for (std::uint32_t r = pl.cross_begin[i]; r < pl.cross_begin[i + 1]; ++r) {
-    const DeferredForce& c = pl.deferred[pl.cross_pair[r]];
+    const DeferredForce& c = pl.deferred[pl.cross_slot[r]];
     f -= c.force_i;
     t += c.torque_j;
   }

@@ -31,15 +31,20 @@ struct DeferredForce {
 // only). A chunk's rows are evaluated by one thread in pair order, and each pair adds its result
 // straight to i and, when j is in the same chunk, to j. A pair whose j is in a later chunk leaves
 // j's share in `deferred` (its own slot, zero whenever the pair has no memory), and j adds those
-// after all chunks, in ascending pair order (`cross_begin`, `cross_pair`).
+// after all chunks, in ascending pair order (`cross_begin`, `cross_slot`). Rows ascend in j, so
+// a row's crossing pairs are its tail; their slots are numbered row after row, and pair k of
+// row i has slot k + cross_off[i] (unsigned arithmetic, modulo 2^32).
 struct PairList {
   std::vector<std::uint32_t> begin;        // (n + 1) first pair of particle i
   std::vector<std::uint32_t> j;            // (npair) partner of the pair
   std::vector<ContactHistory> history;     // (npair)
-  std::vector<DeferredForce> deferred;     // (npair) used by pairs crossing chunks only
+  std::vector<DeferredForce> deferred;     // (ncross) one slot per pair crossing chunks
+  std::vector<std::uint32_t> cross_off;    // (n) slot of a row's crossing pair minus its index
   std::vector<std::uint32_t> cross_begin;  // (n + 1) cross-chunk pairs in which particle is j
-  std::vector<std::uint32_t> cross_pair;   // (ncross) their pair indices, ascending per particle
+  std::vector<std::uint32_t> cross_slot;   // (ncross) their slots, ascending per particle
   std::uint32_t chunk = 1;                 // particles per chunk
+
+  DeferredForce& slot(std::uint32_t i, std::uint32_t k) { return deferred[k + cross_off[i]]; }
 };
 
 // The chunk size for n particles: at least 512, and about 32 chunks for the threads to share.

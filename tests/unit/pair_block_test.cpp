@@ -150,7 +150,7 @@ Coverage compare(NormalModel nm, RollingModel rm, bool periodic, std::uint32_t s
   pl.begin[n] = static_cast<std::uint32_t>(pl.j.size());
   index_pair_chunks(pl, n);
   EXPECT_GT(pl.j.size(), 1000u);
-  EXPECT_GT(pl.cross_pair.size(), 20u);  // two chunks: some pairs cross
+  EXPECT_GT(pl.cross_slot.size(), 20u);  // two chunks: some pairs cross
 
   const std::vector<Vec3> force0 = s.p.force, torque0 = s.p.torque;
   State ref = s;
