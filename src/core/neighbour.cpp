@@ -227,20 +227,25 @@ void rebuild_neighbours(const Model& model, State& s) {
   }
   const Vec3 u = s.skin_frame_velocity;
   const std::size_t n_old = p.size();
+  const long n_old_l = static_cast<long>(n_old);
   auto& h_unsorted = s.scratch_skin;  // pair shares, then wall shares
   h_unsorted.resize(2 * n_old);
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  double rmax = 0.0;
+#pragma omp parallel for schedule(static) \
+    reduction(max                         \
+              : hmax, wmax, rmax) if (n_old_l > k_parallel_min)
+  for (long il = 0; il < n_old_l; ++il) {
+    const auto i = static_cast<std::size_t>(il);
     const double h = std::clamp(norm(p.vel[i] - u) * h_per_speed, h0, h_cap);
     const double hw = std::clamp(norm(p.vel[i]) * w_per_speed, h0, w_cap);
     h_unsorted[i] = h;
     h_unsorted[n_old + i] = hw;
     hmax = std::max(hmax, h);
     wmax = std::max(wmax, hw);
+    rmax = std::max(rmax, p.radius[i]);
   }
 
   // 1. Drop removed particles (collected or lost), sort the rest by cell (stable radix sort).
-  double rmax = 0.0;
-  for (std::size_t i = 0; i < p.size(); ++i) rmax = std::max(rmax, p.radius[i]);
   CellGrid& grid = s.grid;
   const int dims0[3] = {grid.nx, grid.ny, grid.nz};
   size_grid(model, 2.0 * (rmax + hmax), p.size(), grid);
@@ -255,12 +260,13 @@ void rebuild_neighbours(const Model& model, State& s) {
   grid.occupied.clear();
   std::vector<std::uint32_t> cell_of(p.size());
   std::size_t n = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  int any_left = 0;
+#pragma omp parallel for schedule(static) reduction(+ : n) reduction(| : any_left) \
+    if (n_old_l > k_parallel_min)
+  for (long il = 0; il < n_old_l; ++il) {
+    const auto i = static_cast<std::size_t>(il);
     if ((p.flags[i] & k_removed) || !inside(model, p.pos[i])) {
-      if (!(p.flags[i] & k_removed)) {  // left the domain since the sensors looked
-        s.balance.lost += 1;
-        s.balance.lost_kg += p.mass[i];
-      }
+      any_left |= (p.flags[i] & k_removed) ? 0 : 1;
       cell_of[i] = static_cast<std::uint32_t>(ncell);  // sorts last, dropped
       continue;
     }
@@ -268,12 +274,20 @@ void rebuild_neighbours(const Model& model, State& s) {
     cell_of[i] = static_cast<std::uint32_t>(linear(grid, c[0], c[1], c[2]));
     n += 1;
   }
+  if (any_left)  // left the domain since the sensors looked: counted in index order
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (!(p.flags[i] & k_removed) && !inside(model, p.pos[i])) {
+        s.balance.lost += 1;
+        s.balance.lost_kg += p.mass[i];
+      }
   auto& order = s.scratch_order;
   sort_by_key(cell_of, static_cast<std::uint32_t>(ncell), order, s.scratch_sort);
   order.resize(n);
   auto& new_index = s.scratch_new_index;  // of each old index, k_no_index when dropped
   new_index.assign(n_old, k_no_index);
-  for (std::size_t k = 0; k < n; ++k) new_index[order[k]] = static_cast<std::uint32_t>(k);
+  const long nl = static_cast<long>(n);
+#pragma omp parallel for schedule(static) if (nl > k_parallel_min)
+  for (long k = 0; k < nl; ++k) new_index[order[k]] = static_cast<std::uint32_t>(k);
   std::vector<std::uint32_t> cell_sorted(n);  // cell of each particle in the new order
   for (std::size_t k = 0; k < n; ++k) {
     const std::uint32_t c = cell_of[order[k]];
@@ -287,7 +301,8 @@ void rebuild_neighbours(const Model& model, State& s) {
   p.permute(order);
   s.skin_half.resize(n);
   s.wall_half.resize(n);
-  for (std::size_t k = 0; k < n; ++k) {
+#pragma omp parallel for schedule(static) if (nl > k_parallel_min)
+  for (long k = 0; k < nl; ++k) {
     s.skin_half[k] = h_unsorted[order[k]];
     s.wall_half[k] = h_unsorted[n_old + order[k]];
   }
@@ -304,9 +319,9 @@ void rebuild_neighbours(const Model& model, State& s) {
   spheres.resize(n);
   const double* hs = s.skin_half.data();
   const double* hw = s.wall_half.data();
-  for (std::size_t i = 0; i < n; ++i) spheres[i] = {pos[i].x, pos[i].y, pos[i].z, rad[i] + hs[i]};
+#pragma omp parallel for schedule(static) if (nl > k_parallel_min)
+  for (long i = 0; i < nl; ++i) spheres[i] = {pos[i].x, pos[i].y, pos[i].z, rad[i] + hs[i]};
   pl.begin.assign(n + 1, 0);
-  const long nl = static_cast<long>(n);
   const int threads = nl > k_parallel_min ? omp_get_max_threads() : 1;
   const long nchunk = threads > 1 ? 8L * threads : 1;
   auto& bufs = s.scratch_rows;
@@ -460,23 +475,31 @@ void rebuild_neighbours(const Model& model, State& s) {
   for (std::size_t i = 0; i < n; ++i) pl.begin[i + 1] += pl.begin[i];
   const std::size_t npair = pl.begin[n];
   pl.j.resize(npair);
-  pl.history.assign(npair, ContactHistory{});
+  pl.history.resize(npair);  // zeroed below, chunk by chunk
 #pragma omp parallel for schedule(static) if (nchunk > 1)
   for (long ch = 0; ch < nchunk; ++ch) {
     const std::vector<std::uint32_t>& buf = bufs[static_cast<std::size_t>(ch)];
     const std::size_t lo = static_cast<std::size_t>(nl * ch / nchunk);
-    std::copy(buf.begin(),
-              buf.begin() + static_cast<std::ptrdiff_t>(chunk_len[static_cast<std::size_t>(ch)]),
-              pl.j.begin() + pl.begin[lo]);
+    const auto len = static_cast<std::ptrdiff_t>(chunk_len[static_cast<std::size_t>(ch)]);
+    std::copy(buf.begin(), buf.begin() + len, pl.j.begin() + pl.begin[lo]);
+    std::fill(pl.history.begin() + pl.begin[lo], pl.history.begin() + pl.begin[lo] + len,
+              ContactHistory{});
   }
 
   // 3. The pairs crossing chunks (j in a later chunk than i), grouped by j, ascending pair index.
   index_pair_chunks(pl, n);
 
-  // 4. Wall candidates: every wall element within radius + skin, found through the cell grid.
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> cand;  // (particle, element)
+  // 4. Wall candidates: every wall element within radius + skin, found through the cell grid,
+  //    element by element in parallel; each particle's candidates in ascending element order.
   const std::uint32_t ne = model.wall_elements();
-  for (std::uint32_t e = 0; e < ne; ++e) {
+  auto& cand = s.scratch_wall_cands;  // (ne) candidate particles of each element
+  if (cand.size() < ne) cand.resize(ne);
+  const long ne_l = static_cast<long>(ne);
+#pragma omp parallel for schedule(dynamic, 1) if (nl > k_parallel_min && ne_l > 1)
+  for (long el = 0; el < ne_l; ++el) {
+    const auto e = static_cast<std::uint32_t>(el);
+    std::vector<std::uint32_t>& ce = cand[e];
+    ce.clear();
     Vec3 lo, hi;
     const bool bounded = element_bounds(model, s, e, lo, hi);
     std::array<int, 3> c0{0, 0, 0}, c1{grid.nx - 1, grid.ny - 1, grid.nz - 1};
@@ -488,10 +511,9 @@ void rebuild_neighbours(const Model& model, State& s) {
     const double box_cells =
         static_cast<double>(c1[0] - c0[0] + 1) * (c1[1] - c0[1] + 1) * (c1[2] - c0[2] + 1);
     if (box_cells > static_cast<double>(n)) {
-      // More cells than particles (a plane, a large box): test the particles themselves. The
-      // same candidates in the same order, since the particles are sorted by cell.
+      // More cells than particles (a plane, a large box): test the particles themselves.
       for (std::uint32_t i = 0; i < n; ++i)
-        if (element_distance(model, s, e, pos[i]) < rad[i] + hw[i] + h0) cand.emplace_back(i, e);
+        if (element_distance(model, s, e, pos[i]) < rad[i] + hw[i] + h0) ce.push_back(i);
       continue;
     }
     for (int cz = c0[2]; cz <= c1[2]; ++cz)
@@ -499,21 +521,19 @@ void rebuild_neighbours(const Model& model, State& s) {
         for (int cx = c0[0]; cx <= c1[0]; ++cx) {
           const std::size_t cell = linear(grid, cx, cy, cz);
           for (std::uint32_t i = grid.first[cell]; i < grid.last[cell]; ++i)
-            if (element_distance(model, s, e, pos[i]) < rad[i] + hw[i] + h0)
-              cand.emplace_back(i, e);
+            if (element_distance(model, s, e, pos[i]) < rad[i] + hw[i] + h0) ce.push_back(i);
         }
   }
   wl.begin.assign(n + 1, 0);
-  for (const auto& c : cand) wl.begin[c.first + 1] += 1;
+  for (std::uint32_t e = 0; e < ne; ++e)
+    for (const std::uint32_t i : cand[e]) wl.begin[i + 1] += 1;
   for (std::size_t i = 0; i < n; ++i) wl.begin[i + 1] += wl.begin[i];
-  wl.elem.resize(cand.size());
-  wl.history.assign(cand.size(), ContactHistory{});
+  wl.elem.resize(wl.begin[n]);
+  wl.history.assign(wl.begin[n], ContactHistory{});
   {
     std::vector<std::uint32_t> fill(wl.begin.begin(), wl.begin.end() - 1);
-    for (const auto& [i, e] : cand) {
-      const std::uint32_t k = fill[i]++;
-      wl.elem[k] = e;
-    }
+    for (std::uint32_t e = 0; e < ne; ++e)
+      for (const std::uint32_t i : cand[e]) wl.elem[fill[i]++] = e;
   }
 
   // 5. Carry the memory over: each old contact with memory whose particles both stay finds its
@@ -558,7 +578,8 @@ void rebuild_neighbours(const Model& model, State& s) {
     }
   }
 
-  for (std::size_t i = 0; i < n; ++i) p.pos_at_rebuild[i] = p.pos[i];
+#pragma omp parallel for schedule(static) if (nl > k_parallel_min)
+  for (long i = 0; i < nl; ++i) p.pos_at_rebuild[i] = p.pos[i];
   s.rebuild_time = s.time;
   s.rebuilds += 1;
   s.needs_rebuild = false;

@@ -61,7 +61,9 @@ struct Particles {
   template <class T>
   static void permute_one(std::vector<T>& v, std::span<const std::uint32_t> order) {
     std::vector<T> out(order.size());
-    for (std::size_t k = 0; k < order.size(); ++k) out[k] = v[order[k]];
+    const long n = static_cast<long>(order.size());
+#pragma omp parallel for schedule(static) if (n > 4096)
+    for (long k = 0; k < n; ++k) out[k] = v[order[k]];
     v.swap(out);
   }
 };

@@ -128,7 +128,8 @@ struct State {
   std::vector<double> wall_half;     // (n) walls: how far it may move
   std::vector<double> scratch_skin;  // (2n) both before the sort
   OldLists old_lists;
-  std::vector<std::vector<std::uint32_t>> scratch_rows;  // (nchunk)(*) pair rows being built
+  std::vector<std::vector<std::uint32_t>> scratch_rows;        // (nchunk)(*) pair rows being built
+  std::vector<std::vector<std::uint32_t>> scratch_wall_cands;  // (nelem)(*) rebuild: candidates
 };
 
 }  // namespace pdem

@@ -432,6 +432,7 @@ std::size_t engine_bytes(const State& s) {
        bytes_of(s.scratch_spheres) + bytes_of(s.skin_half) + bytes_of(s.wall_half) +
        bytes_of(s.scratch_skin);
   for (const auto& row : s.scratch_rows) b += bytes_of(row);
+  for (const auto& c : s.scratch_wall_cands) b += bytes_of(c);
   const OldLists& o = s.old_lists;
   b += bytes_of(o.pair_begin) + bytes_of(o.pair_j) + bytes_of(o.pair_history) +
        bytes_of(o.wall_begin) + bytes_of(o.wall_elem) + bytes_of(o.wall_history);
