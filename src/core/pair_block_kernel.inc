@@ -605,9 +605,11 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
       b.count = count;
     };
     const int mask = (m.periodic[0] ? 1 : 0) | (m.periodic[1] ? 2 : 0) | (m.periodic[2] ? 4 : 0);
+    const bool ordered = pl.chunk_order.size() == static_cast<std::size_t>(nchunk);
 #pragma omp for schedule(dynamic, 1) nowait
-    for (long c = 0; c < nchunk; ++c) {
-      const auto i0 = static_cast<std::uint32_t>(c) * pl.chunk;
+    for (long q = 0; q < nchunk; ++q) {
+      const std::uint32_t c = ordered ? pl.chunk_order[q] : static_cast<std::uint32_t>(q);
+      const auto i0 = c * pl.chunk;
       end = std::min(n, i0 + pl.chunk);
       switch (mask) {
         case 0:

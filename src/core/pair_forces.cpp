@@ -278,6 +278,17 @@ void index_pair_chunks(PairList& pl, std::size_t n) {
     for (std::uint32_t k = tail[i]; k < pl.begin[i + 1]; ++k)
       cross[fill[pl.j[k]]++] = k + pl.cross_off[i];
   pl.cross_slot.swap(cross);
+  // The threads take the chunks with the most pairs first, so that the last ones handed out
+  // are short and the threads finish together (the order does not change any sum).
+  const std::uint32_t nchunk = (nu + pl.chunk - 1) / pl.chunk;
+  std::vector<std::uint32_t> work(nchunk);
+  pl.chunk_order.resize(nchunk);
+  for (std::uint32_t c = 0; c < nchunk; ++c) {
+    work[c] = pl.begin[std::min(nu, (c + 1) * pl.chunk)] - pl.begin[c * pl.chunk];
+    pl.chunk_order[c] = c;
+  }
+  std::stable_sort(pl.chunk_order.begin(), pl.chunk_order.end(),
+                   [&](std::uint32_t a, std::uint32_t b) { return work[a] > work[b]; });
 }
 
 void add_deferred_forces(State& s) {

@@ -43,6 +43,7 @@ struct PairList {
   std::vector<std::uint32_t> cross_begin;  // (n + 1) cross-chunk pairs in which particle is j
   std::vector<std::uint32_t> cross_slot;   // (ncross) their slots, ascending per particle
   std::uint32_t chunk = 1;                 // particles per chunk
+  std::vector<std::uint32_t> chunk_order;  // (nchunk) chunks by descending pair count
 
   DeferredForce& slot(std::uint32_t i, std::uint32_t k) { return deferred[k + cross_off[i]]; }
 };
