@@ -580,6 +580,7 @@ void rebuild_neighbours(const Model& model, State& s) {
 
 #pragma omp parallel for schedule(static) if (nl > k_parallel_min)
   for (long i = 0; i < nl; ++i) p.pos_at_rebuild[i] = p.pos[i];
+  plan_thread_shares(s, omp_get_max_threads());
   s.rebuild_time = s.time;
   s.rebuilds += 1;
   s.needs_rebuild = false;

@@ -605,10 +605,12 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
       b.count = count;
     };
     const int mask = (m.periodic[0] ? 1 : 0) | (m.periodic[1] ? 2 : 0) | (m.periodic[2] ? 4 : 0);
-    const bool ordered = pl.chunk_order.size() == static_cast<std::size_t>(nchunk);
-#pragma omp for schedule(dynamic, 1) nowait
-    for (long q = 0; q < nchunk; ++q) {
-      const std::uint32_t c = ordered ? pl.chunk_order[q] : static_cast<std::uint32_t>(q);
+    // This thread's chunks (thread_share(): the same particles as in the other phases).
+    const ParticleShare share = thread_share(s, omp_get_thread_num(), omp_get_num_threads());
+    const std::uint32_t c_first = share.first / pl.chunk;
+    const auto c_last =
+        static_cast<std::uint32_t>(std::min<long>(nchunk, (share.last + pl.chunk - 1) / pl.chunk));
+    for (std::uint32_t c = c_first; c < c_last; ++c) {
       const auto i0 = c * pl.chunk;
       end = std::min(n, i0 + pl.chunk);
       switch (mask) {
@@ -680,10 +682,9 @@ void wall_forces_block(const Model& m, State& s) {
       }
       b.count = 0;
     };
-    // Dynamic: wall contacts cluster in parts of the array (see wall_forces_impl()).
-#pragma omp for schedule(dynamic, 256)
-    for (long il = 0; il < n; ++il) {
-      const auto i = static_cast<std::uint32_t>(il);
+    // This thread's particles (thread_share(): the same as in the other phases).
+    const ParticleShare share = thread_share(s, omp_get_thread_num(), omp_get_num_threads());
+    for (std::uint32_t i = share.first; i < share.last; ++i) {
       if (p.flags[i] & k_removed) {
         force[i] = Vec3{};
         torque[i] = Vec3{};

@@ -1,5 +1,7 @@
 #include "core/pair_forces.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -278,17 +280,49 @@ void index_pair_chunks(PairList& pl, std::size_t n) {
     for (std::uint32_t k = tail[i]; k < pl.begin[i + 1]; ++k)
       cross[fill[pl.j[k]]++] = k + pl.cross_off[i];
   pl.cross_slot.swap(cross);
-  // The threads take the chunks with the most pairs first, so that the last ones handed out
-  // are short and the threads finish together (the order does not change any sum).
-  const std::uint32_t nchunk = (nu + pl.chunk - 1) / pl.chunk;
-  std::vector<std::uint32_t> work(nchunk);
-  pl.chunk_order.resize(nchunk);
-  for (std::uint32_t c = 0; c < nchunk; ++c) {
-    work[c] = pl.begin[std::min(nu, (c + 1) * pl.chunk)] - pl.begin[c * pl.chunk];
-    pl.chunk_order[c] = c;
+}
+
+void plan_thread_shares(State& s, int threads) {
+  PairList& pl = s.pairs;
+  const auto n = static_cast<std::uint32_t>(pl.begin.empty() ? 0 : pl.begin.size() - 1);
+  const std::uint32_t nchunk = (n + pl.chunk - 1) / pl.chunk;
+  const WallList& wl = s.walls;
+  const bool walls = wl.begin.size() == pl.begin.size();
+  auto work_before = [&](std::uint32_t c) {  // of the chunks before chunk c
+    const std::uint32_t i = std::min(n, c * pl.chunk);
+    return static_cast<double>(pl.begin[i]) + (walls ? wl.begin[i] : 0.0) + i;
+  };
+  const double total = work_before(nchunk);
+  const auto tu = static_cast<std::uint32_t>(std::max(1, threads));
+  pl.thread_chunks.assign(tu + 1, nchunk);
+  pl.thread_chunks[0] = 0;
+  std::uint32_t c = 0;
+  for (std::uint32_t t = 1; t < tu; ++t) {
+    const double target = total * t / tu;
+    while (c < nchunk && work_before(c + 1) <= target) ++c;
+    // The boundary nearer the target of the two around it.
+    if (c < nchunk && target - work_before(c) > work_before(c + 1) - target) ++c;
+    pl.thread_chunks[t] = c;
   }
-  std::stable_sort(pl.chunk_order.begin(), pl.chunk_order.end(),
-                   [&](std::uint32_t a, std::uint32_t b) { return work[a] > work[b]; });
+}
+
+ParticleShare thread_share(const State& s, int t, int threads) {
+  const PairList& pl = s.pairs;
+  const auto n = static_cast<std::uint32_t>(s.p.size());
+  const auto n_listed = static_cast<std::uint32_t>(pl.begin.empty() ? 0 : pl.begin.size() - 1);
+  const std::uint32_t nchunk = (n_listed + pl.chunk - 1) / pl.chunk;
+  const auto tu = static_cast<std::uint32_t>(threads), ti = static_cast<std::uint32_t>(t);
+  std::uint32_t c0 = 0, c1 = 0;
+  if (pl.thread_chunks.size() == tu + 1) {
+    c0 = pl.thread_chunks[ti];
+    c1 = pl.thread_chunks[ti + 1];
+  } else {
+    c0 = nchunk * ti / tu;
+    c1 = nchunk * (ti + 1) / tu;
+  }
+  const std::uint32_t first = std::min(n_listed, c0 * pl.chunk);
+  const std::uint32_t last = ti + 1 == tu ? n : std::min(n_listed, c1 * pl.chunk);
+  return {first, std::max(first, last)};
 }
 
 void add_deferred_forces(State& s) {

@@ -47,4 +47,17 @@ inline void add_deferred_of(const PairList& pl, std::size_t i, Vec3& f, Vec3& t)
 // Chunk size, zeroed deferred slots and the cross-chunk index of a freshly built pair list.
 void index_pair_chunks(PairList& pairs, std::size_t n);
 
+// Each thread's share of the particles in the phases that go particle by particle (walls,
+// pairs, the kicks and the drift): whole chunks, contiguous, of about equal work (pairs, wall
+// candidates and particles), the same in every phase so that a particle's data stays in the
+// cache of the core that works on it. plan_thread_shares() makes them for `threads` after a
+// rebuild; thread_share() gives thread t of `threads` its particles [first, last) of n (an even
+// split of the chunks when no plan was made for that many threads; particles inserted since
+// the rebuild go to the last thread). Which thread adds up a particle changes no sum.
+void plan_thread_shares(State& state, int threads);
+struct ParticleShare {
+  std::uint32_t first, last;
+};
+ParticleShare thread_share(const State& state, int t, int threads);
+
 }  // namespace pdem

@@ -43,7 +43,8 @@ struct PairList {
   std::vector<std::uint32_t> cross_begin;  // (n + 1) cross-chunk pairs in which particle is j
   std::vector<std::uint32_t> cross_slot;   // (ncross) their slots, ascending per particle
   std::uint32_t chunk = 1;                 // particles per chunk
-  std::vector<std::uint32_t> chunk_order;  // (nchunk) chunks by descending pair count
+  // (threads + 1) first chunk of each thread's share in the per-particle phases (thread_share())
+  std::vector<std::uint32_t> thread_chunks;
 
   DeferredForce& slot(std::uint32_t i, std::uint32_t k) { return deferred[k + cross_off[i]]; }
 };

@@ -1,5 +1,7 @@
 #include "core/step.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -158,17 +160,19 @@ void evaluate_forces_and_kick(const Model& m, State& s) {
   const PairList& pl = s.pairs;
   const double h = 0.5 * m.dt;
   const long n = static_cast<long>(p.size());
-#pragma omp parallel for schedule(static) if (n > k_parallel_min)
-  for (long il = 0; il < n; ++il) {
-    const auto i = static_cast<std::size_t>(il);
-    Vec3 f = p.force[i], t = p.torque[i];
-    if (pl.cross_begin[i] != pl.cross_begin[i + 1]) {
-      add_deferred_of(pl, i, f, t);
-      p.force[i] = f;
-      p.torque[i] = t;
+#pragma omp parallel if (n > k_parallel_min)
+  {
+    const ParticleShare share = thread_share(s, omp_get_thread_num(), omp_get_num_threads());
+    for (std::size_t i = share.first; i < share.last; ++i) {
+      Vec3 f = p.force[i], t = p.torque[i];
+      if (pl.cross_begin[i] != pl.cross_begin[i + 1]) {
+        add_deferred_of(pl, i, f, t);
+        p.force[i] = f;
+        p.torque[i] = t;
+      }
+      p.vel[i] += f * (h * p.inv_mass[i]);
+      p.omega[i] += t * (h * p.inv_inertia[i]);
     }
-    p.vel[i] += f * (h * p.inv_mass[i]);
-    p.omega[i] += t * (h * p.inv_inertia[i]);
   }
 }
 
@@ -254,19 +258,23 @@ bool kick_drift_sense(const Model& m, State& s) {
   const Vec3 carried = s.skin_frame_velocity * (t_next - s.rebuild_time);
   const bool per = m.any_periodic();
   int any = 0, moved = 0;
-#pragma omp parallel for schedule(static) reduction(| : any, moved) if (n > k_parallel_min)
-  for (long i = 0; i < n; ++i) {
-    const Vec3 dv = p.force[i] * (h * p.inv_mass[i]);
-    const Vec3 dw = p.torque[i] * (h * p.inv_inertia[i]);
-    const Vec3 v = p.vel[i] + dv, w = p.omega[i] + dw;
-    p.vel[i] = v;
-    p.omega[i] = w;
-    p.vel_pred[i] = v + dv;
-    p.omega_pred[i] = w + dw;
-    where[i] = 0;
-    if (!(p.flags[i] & k_removed)) where[i] = drift_one(m, p.pos[i], v);
-    any |= where[i] != 0;
-    if (test) moved |= past_skin(m, per, p.pos[i], p.pos_at_rebuild[i], carried, lim[i], lim_w[i]);
+#pragma omp parallel reduction(| : any, moved) if (n > k_parallel_min)
+  {
+    const ParticleShare share = thread_share(s, omp_get_thread_num(), omp_get_num_threads());
+    for (std::size_t i = share.first; i < share.last; ++i) {
+      const Vec3 dv = p.force[i] * (h * p.inv_mass[i]);
+      const Vec3 dw = p.torque[i] * (h * p.inv_inertia[i]);
+      const Vec3 v = p.vel[i] + dv, w = p.omega[i] + dw;
+      p.vel[i] = v;
+      p.omega[i] = w;
+      p.vel_pred[i] = v + dv;
+      p.omega_pred[i] = w + dw;
+      where[i] = 0;
+      if (!(p.flags[i] & k_removed)) where[i] = drift_one(m, p.pos[i], v);
+      any |= where[i] != 0;
+      if (test)
+        moved |= past_skin(m, per, p.pos[i], p.pos_at_rebuild[i], carried, lim[i], lim_w[i]);
+    }
   }
   if (any) take_sensed(m, s);
   return moved != 0 || !test;

@@ -312,5 +312,60 @@ TEST(PairBlock, WallsSameBitsAsTheScalarLawForEveryModel) {
   EXPECT_GE(kernels, 1);
 }
 
+// The threads' shares (thread_share()): every particle in exactly one, in whole chunks and in
+// order, the inserted ones in the last; planned shares of about equal work (pairs + wall
+// candidates + particles: within one chunk's work of an equal split), and an even split of the
+// chunks for a thread count no plan was made for.
+TEST(ThreadShares, EveryParticleOnceInWholeChunksOfEqualWork) {
+  std::mt19937 gen(7);
+  for (const std::uint32_t n : {100u, 5000u, 40000u}) {
+    State s;
+    const std::uint32_t inserted = 13;
+    s.p.resize(n + inserted);
+    PairList& pl = s.pairs;
+    WallList& wl = s.walls;
+    pl.begin.assign(n + 1, 0);
+    wl.begin.assign(n + 1, 0);
+    // Dense and sparse stretches, as a bed under a falling feed.
+    for (std::uint32_t i = 0; i < n; ++i) {
+      const auto rows = static_cast<std::uint32_t>((i / 700) % 3 == 0 ? gen() % 12 : gen() % 2);
+      pl.begin[i + 1] = pl.begin[i] + rows;
+      wl.begin[i + 1] = wl.begin[i] + (i % 5 == 0 ? 1 : 0);
+    }
+    pl.chunk = pair_chunk_size(n);
+    const std::uint32_t nchunk = (n + pl.chunk - 1) / pl.chunk;
+    auto work = [&](std::uint32_t i) { return double(pl.begin[i]) + wl.begin[i] + i; };
+    double chunk_max = 0.0;
+    for (std::uint32_t c = 0; c < nchunk; ++c)
+      chunk_max = std::max(chunk_max, work(std::min(n, (c + 1) * pl.chunk)) - work(c * pl.chunk));
+    for (const int threads : {1, 2, 3, 4, 7}) {
+      for (const bool planned : {true, false}) {
+        pl.thread_chunks.clear();
+        if (planned) plan_thread_shares(s, threads);
+        std::uint32_t next = 0;
+        for (int t = 0; t < threads; ++t) {
+          const ParticleShare sh = thread_share(s, t, threads);
+          EXPECT_EQ(sh.first, next) << "n " << n << " threads " << threads << " t " << t;
+          EXPECT_LE(sh.first, sh.last);
+          if (t + 1 < threads) {
+            EXPECT_TRUE(sh.last % pl.chunk == 0 || sh.last == n) << "share ends inside a chunk";
+            const double share_work = work(std::min(sh.last, n)) - work(sh.first);
+            const double even = work(n) / threads;
+            if (planned) {
+              EXPECT_LE(std::fabs(share_work - even), chunk_max) << "n " << n << " t " << t;
+            } else {
+              const std::uint32_t c1 =
+                  nchunk * static_cast<std::uint32_t>(t + 1) / static_cast<std::uint32_t>(threads);
+              EXPECT_EQ(sh.last, std::min(n, c1 * pl.chunk));
+            }
+          }
+          next = sh.last;
+        }
+        EXPECT_EQ(next, n + inserted) << "the last share ends at the last particle";
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace pdem::test
