@@ -231,9 +231,7 @@ void rebuild_neighbours(const Model& model, State& s) {
   auto& h_unsorted = s.scratch_skin;  // pair shares, then wall shares
   h_unsorted.resize(2 * n_old);
   double rmax = 0.0;
-#pragma omp parallel for schedule(static) \
-    reduction(max                         \
-              : hmax, wmax, rmax) if (n_old_l > k_parallel_min)
+#pragma omp parallel for reduction(max : hmax, wmax, rmax) if (n_old_l > k_parallel_min)
   for (long il = 0; il < n_old_l; ++il) {
     const auto i = static_cast<std::size_t>(il);
     const double h = std::clamp(norm(p.vel[i] - u) * h_per_speed, h0, h_cap);
