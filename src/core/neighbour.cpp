@@ -166,22 +166,6 @@ bool lists_outdated(const Model& model, const State& state) {
   return state.skin_half.size() != state.p.size() || state.wall_half.size() != state.p.size();
 }
 
-bool skin_exceeded(const Model& model, const State& state) {
-  if (lists_outdated(model, state)) return true;
-  const auto& p = state.p;
-  const long n = static_cast<long>(p.size());
-  const double* lim = state.skin_half.data();
-  const double* lim_w = state.wall_half.data();
-  const Vec3 carried = state.skin_frame_velocity * (state.time - state.rebuild_time);
-  int exceeded = 0;
-  const bool per = model.any_periodic();
-#pragma omp parallel for schedule(static) reduction(| : exceeded) if (n > k_parallel_min)
-  for (long i = 0; i < n; ++i)
-    exceeded |=
-        past_skin(model, per, p.pos[i], p.pos_at_rebuild[i], carried, lim[i], lim_w[i]) ? 1 : 0;
-  return exceeded != 0;
-}
-
 void rebuild_neighbours(const Model& model, State& s) {
   Particles& p = s.p;
   const double skin = model.skin;

@@ -10,15 +10,13 @@ namespace pdem {
 // and carry every contact's memory over by particle ids.
 void rebuild_neighbours(const Model& model, State& state);
 
-// True when some particle moved more than half the skin since the last rebuild.
-bool skin_exceeded(const Model& model, const State& state);
-
-// The parts of skin_exceeded(): the lists are out of date whatever the particles did (moving
-// walls travelled half the least skin, or particles were inserted since the rebuild) ...
+// The neighbour lists must be rebuilt when they are out of date whatever the particles did
+// (moving walls travelled half the least skin, or particles were inserted since the rebuild) ...
 bool lists_outdated(const Model& model, const State& state);
 
-// ... or one particle, now at x and at x0 at the rebuild, left its shares h (pairs, relative to
-// the flow, which carried it by `carried` since) or hw (walls).
+// ... or when one particle (step() tests each in its drift pass), now at x and at x0 at the
+// rebuild, left its shares h (pairs, relative to the flow, which carried it by `carried` since) or
+// hw (walls).
 inline bool past_skin(const Model& model, bool periodic, const Vec3& x, const Vec3& x0,
                       const Vec3& carried, double h, double hw) {
   Vec3 d = x - x0;

@@ -241,9 +241,9 @@ void take_sensed(const Model& m, State& s) {
 // In one pass over the particles: the first half-kick, which also predicts the velocities at the
 // coming force evaluation's time for the dashpots (half a step on from the half-step velocities
 // with the same force); the drift, wrapped on periodic axes; the skin test at the new positions
-// (past_skin(), as skin_exceeded() makes it). Then the domain and the sinks take the particles
-// they hold: lost (left the domain) or collected (centre inside a sink box), recorded in id
-// order. True when the neighbour lists must be rebuilt for the particles' moves.
+// (past_skin()). Then the domain and the sinks take the particles they hold: lost (left the
+// domain) or collected (centre inside a sink box), recorded in id order. True when the neighbour
+// lists must be rebuilt for the particles' moves.
 bool kick_drift_sense(const Model& m, State& s) {
   Particles& p = s.p;
   const long n = static_cast<long>(p.size());
