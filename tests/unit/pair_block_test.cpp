@@ -54,6 +54,21 @@ struct Draw {
   }
 };
 
+// `count` pellets at random places in a cube of side `box`: material 1 for about 30 %, radii
+// r0 to 2 r0, random velocities and spins, about a fraction `fixed` of them kinematic.
+void add_crowd(const Model& m, State& s, Draw& d, int count, double box, double r0, double fixed) {
+  for (int k = 0; k < count; ++k) {
+    ParticleInit pi;
+    pi.material = static_cast<std::uint16_t>(d.u() < 0.3 ? 1 : 0);
+    pi.radius = r0 + r0 * d.u();
+    pi.pos = Vec3{box * d.u(), box * d.u(), box * d.u()};
+    pi.vel = d.vec(0.5);
+    pi.omega = d.vec(50.0);
+    pi.fixed = d.u() < fixed;
+    add_particle(m, s, pi);
+  }
+}
+
 // The crowds' particle materials: a soft pellet and a stiffer grain (with yield strengths for
 // the hysteretic spring); JKR cohesion between them by default.
 Model crowd_model(std::vector<Material> extra = {}) {
@@ -114,16 +129,7 @@ Coverage compare(NormalModel nm, RollingModel rm, bool periodic, std::uint32_t s
   Draw d(seed);
   State s;
   // Packed tight so that most neighbours touch; some particles kinematic, some removed.
-  for (int k = 0; k < 600; ++k) {
-    ParticleInit pi;
-    pi.material = static_cast<std::uint16_t>(d.u() < 0.3 ? 1 : 0);
-    pi.radius = 0.003 + 0.003 * d.u();
-    pi.pos = Vec3{box * d.u(), box * d.u(), box * d.u()};
-    pi.vel = d.vec(0.5);
-    pi.omega = d.vec(50.0);
-    pi.fixed = d.u() < 0.05;
-    add_particle(m, s, pi);
-  }
+  add_crowd(m, s, d, 600, box, 0.003, 0.05);
   for (std::size_t i = 0; i < s.p.size(); ++i) {
     s.p.force[i] = d.vec(0.05);  // as the wall forces leave them
     s.p.torque[i] = d.vec(1e-5);
@@ -259,16 +265,7 @@ WallCoverage compare_walls(NormalModel nm, RollingModel rm, std::uint32_t seed, 
                                        y < 0.03 ? 8.0 : -8.0, WallCommon{2, false}});
   Draw d(seed);
   State s;
-  for (int k = 0; k < 1500; ++k) {
-    ParticleInit pi;
-    pi.material = static_cast<std::uint16_t>(d.u() < 0.3 ? 1 : 0);
-    pi.radius = 0.002 + 0.002 * d.u();
-    pi.pos = Vec3{box * d.u(), box * d.u(), box * d.u()};
-    pi.vel = d.vec(0.5);
-    pi.omega = d.vec(50.0);
-    pi.fixed = d.u() < 0.03;
-    add_particle(m, s, pi);
-  }
+  add_crowd(m, s, d, 1500, box, 0.002, 0.03);
   s.time = 0.0;
   rebuild_neighbours(m, s);
   for (std::size_t i = 0; i < s.p.size(); ++i) {
