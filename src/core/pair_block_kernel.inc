@@ -8,6 +8,40 @@
 
 namespace pdem::PDEM_PAIR_ISA {
 
+#if PDEM_PAIR_AVX2
+// One Vec3 (x, y, z, then 0) per lane; nothing past the element is read.
+inline __m256d load_xyz(const Vec3& v) {
+#if PDEM_PAIR_AVX512
+  return _mm256_maskz_loadu_pd(0x7, &v.x);
+#else
+  return _mm256_maskload_pd(&v.x, _mm256_set_epi64x(0, -1, -1, -1));
+#endif
+}
+
+// The Vec3 at byte offset `off` of each lane's element of `base` (stride `Stride` bytes) into
+// rows x, y, z: four lanes at a time, each element loaded whole and the 4 x 3 block transposed
+// in registers. (GCC's generic tuning avoids the gather instruction, so a loop over lanes moves
+// each index to a register and inserts each double on its own: about twice the shuffles, and
+// more on the port the law's arithmetic needs.)
+template <std::size_t Stride, std::size_t Off>
+inline void gather_xyz(const void* base, const std::uint32_t* idx, double (*out)[k_block_lanes]) {
+  const char* b = static_cast<const char*>(base) + Off;
+  auto at = [&](int l) {
+    return load_xyz(*reinterpret_cast<const Vec3*>(b + std::size_t{idx[l]} * Stride));
+  };
+  for (int l = 0; l < k_block_lanes; l += 4) {
+    const __m256d v0 = at(l), v1 = at(l + 1), v2 = at(l + 2), v3 = at(l + 3);
+    const __m256d t0 = _mm256_unpacklo_pd(v0, v1);  // x0 x1 z0 z1
+    const __m256d t1 = _mm256_unpackhi_pd(v0, v1);  // y0 y1 0 0
+    const __m256d t2 = _mm256_unpacklo_pd(v2, v3);  // x2 x3 z2 z3
+    const __m256d t3 = _mm256_unpackhi_pd(v2, v3);  // y2 y3 0 0
+    _mm256_store_pd(out[0] + l, _mm256_permute2f128_pd(t0, t2, 0x20));
+    _mm256_store_pd(out[1] + l, _mm256_permute2f128_pd(t1, t3, 0x20));
+    _mm256_store_pd(out[2] + l, _mm256_permute2f128_pd(t0, t2, 0x31));
+  }
+}
+#endif
+
 // One side's particle data for every lane of a block (idx: the lane's particle on that side).
 inline void gather_side(const Particles& p, const std::uint32_t* idx, double* r, double* mass,
                         double* inv_m, double* in, double (*v)[k_block_lanes],
@@ -28,6 +62,16 @@ inline void gather_side(const Particles& p, const std::uint32_t* idx, double* r,
     mass[l] = pmass[i];
     inv_m[l] = inv_mass[i];
     in[l] = inertia[i];
+  }
+#if PDEM_PAIR_AVX2
+  gather_xyz<sizeof(Vec3), 0>(vel, idx, v);
+  gather_xyz<sizeof(Vec3), 0>(omega, idx, w);
+  gather_xyz<sizeof(Vec3), 0>(vel_pred, idx, pv);
+  gather_xyz<sizeof(Vec3), 0>(omega_pred, idx, pw);
+#else
+#pragma omp simd
+  for (int l = 0; l < k_block_lanes; ++l) {
+    const std::uint32_t i = idx[l];
     v[0][l] = vel[i].x;
     v[1][l] = vel[i].y;
     v[2][l] = vel[i].z;
@@ -41,6 +85,7 @@ inline void gather_side(const Particles& p, const std::uint32_t* idx, double* r,
     pw[1][l] = omega_pred[i].y;
     pw[2][l] = omega_pred[i].z;
   }
+#endif
 }
 
 // A partial block's unused lanes repeat lane 0's inputs, so that the kernel runs over every lane
@@ -87,6 +132,11 @@ void gather_block(PairBlock& b, const Particles& p, const PairParams* table,
   } else {
     gather_side(p, b.j, b.rj, b.mass_j, b.inv_m_j, b.in_j, b.vj, b.wj, b.pvj, b.pwj);
   }
+#if PDEM_PAIR_AVX2
+  gather_xyz<sizeof(ContactHistory), offsetof(ContactHistory, shear)>(hist, b.pair, b.shear);
+  if constexpr (RM == RollingModel::epsd)
+    gather_xyz<sizeof(ContactHistory), offsetof(ContactHistory, roll)>(hist, b.pair, b.roll);
+#else
 #pragma omp simd
   for (int l = 0; l < nl; ++l) {
     const ContactHistory& h = hist[b.pair[l]];
@@ -98,6 +148,11 @@ void gather_block(PairBlock& b, const Particles& p, const PairParams* table,
       b.roll[1][l] = h.roll.y;
       b.roll[2][l] = h.roll.z;
     }
+  }
+#endif
+#pragma omp simd
+  for (int l = 0; l < nl; ++l) {
+    const ContactHistory& h = hist[b.pair[l]];
     b.delta_max[l] = h.delta_max;
     b.root[l] = h.root;
     b.touching[l] = h.flags != 0 ? 1.0 : 0.0;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 
 #include "core/pair_block.hpp"
 #include "core/wall_contacts.hpp"
@@ -12,6 +13,7 @@
 // Wider versions of the block kernel where GCC can target them per function (x86-64 only).
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
 #define PDEM_PAIR_MULTI_ISA 1
+#include <immintrin.h>
 #else
 #define PDEM_PAIR_MULTI_ISA 0
 #endif
@@ -159,20 +161,32 @@ void pair_forces_scalar_all(const Model& m, State& s, std::vector<ContactResult>
 // The block kernel once per instruction set. Everything above is compiled for the baseline and
 // inlined into each version; only the kernel's own code gets the wider vectors.
 #define PDEM_PAIR_ISA isa_baseline
+#define PDEM_PAIR_AVX2 0
+#define PDEM_PAIR_AVX512 0
 #include "core/pair_block_kernel.inc"
 #undef PDEM_PAIR_ISA
+#undef PDEM_PAIR_AVX2
+#undef PDEM_PAIR_AVX512
 #if PDEM_PAIR_MULTI_ISA
 #pragma GCC push_options
 #pragma GCC target("arch=x86-64-v3")
 #define PDEM_PAIR_ISA isa_v3
+#define PDEM_PAIR_AVX2 1
+#define PDEM_PAIR_AVX512 0
 #include "core/pair_block_kernel.inc"
 #undef PDEM_PAIR_ISA
+#undef PDEM_PAIR_AVX2
+#undef PDEM_PAIR_AVX512
 #pragma GCC pop_options
 #pragma GCC push_options
 #pragma GCC target("arch=x86-64-v4")
 #define PDEM_PAIR_ISA isa_v4
+#define PDEM_PAIR_AVX2 1
+#define PDEM_PAIR_AVX512 1
 #include "core/pair_block_kernel.inc"
 #undef PDEM_PAIR_ISA
+#undef PDEM_PAIR_AVX2
+#undef PDEM_PAIR_AVX512
 #pragma GCC pop_options
 #endif
 
