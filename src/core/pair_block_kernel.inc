@@ -713,7 +713,7 @@ void wall_forces_block(const Model& m, State& s) {
   WallList& wl = s.walls;
   const long n = static_cast<long>(p.size());
   const double dt = m.dt;
-  const std::uint32_t mesh0 = m.mesh_first(0);
+  const std::uint32_t mesh0 = m.mesh_first(0), cyl0 = m.cyl0();
   const auto nmat = static_cast<std::uint32_t>(m.nmat());
   Vec3* force = p.force.data();
   Vec3* torque = p.torque.data();
@@ -750,11 +750,18 @@ void wall_forces_block(const Model& m, State& s) {
       const double ri = p.radius[i];
       const Vec3 x = p.pos[i];
       for (std::uint32_t k = wl.begin[i]; k < wl.begin[i + 1] && wl.elem[k] < mesh0; ++k) {
-        WallCommon common;
-        const WallHit hit = element_hit(m, wl.elem[k], x, common);
+        const std::uint32_t e = wl.elem[k];
         ContactHistory& h = wl.history[k];
-        if (ri - hit.dist < 0.0 && !(NM == NormalModel::jkr && h.active())) {
+        const bool held = NM == NormalModel::jkr && h.active();  // JKR: held below contact
+        // Most candidates are rolls the particle is not touching: their distance only.
+        if (!held && e >= cyl0 && clear_of_mantle(m.cylinders[e - cyl0], x, ri)) {
           if (h.flags != 0) h = ContactHistory{};  // (a history without flags is zero already)
+          continue;
+        }
+        WallCommon common;
+        const WallHit hit = element_hit(m, e, x, common);
+        if (ri - hit.dist < 0.0 && !held) {
+          if (h.flags != 0) h = ContactHistory{};
           continue;
         }
         const int l = b.count;

@@ -104,6 +104,16 @@ PDEM_HD inline WallHit hit_box(const BoxWall& w, const Vec3& x) {
   return {n, -best, Vec3{}, Vec3{}};
 }
 
+// True when a sphere of radius r centred at x is clear of the curved surface, which is nearest:
+// what hit_cylinder() would find (the same operations up to its distance) without the rest of
+// its work. False says nothing: the caller takes the whole hit.
+PDEM_HD inline bool clear_of_mantle(const CylinderWall& w, const Vec3& x, double r) {
+  const Vec3 d = x - w.center;
+  const double h = dot(d, w.axis);
+  const double rl = norm(d - w.axis * h);
+  return std::fabs(h) <= w.half_length && rl >= w.radius && r - (rl - w.radius) < 0.0;
+}
+
 PDEM_HD inline WallHit hit_cylinder(const CylinderWall& w, const Vec3& x) {
   const Vec3 d = x - w.center;
   const double h = dot(d, w.axis);

@@ -396,5 +396,38 @@ TEST(walls, cylinder_centre_on_its_axis) {
   }
 }
 
+// The wall kernel's shortcut: clear_of_mantle() may say "clear" only where the whole hit leaves
+// the sphere clear (r below the distance, to the bit), and it must say so for points in front of
+// the mantle, or it saves nothing. Points around the roll, some beyond its ends; radii up to
+// a quarter of the roll's.
+TEST(walls, cylinder_mantle_shortcut_agrees_with_the_whole_hit) {
+  const CylinderWall w = tilted_roll(2.0);
+  Vec3 e1, e2;
+  frame(w.axis, e1, e2);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> along(-1.3 * w.half_length, 1.3 * w.half_length);
+  std::uniform_real_distribution<double> out(0.0, 2.0 * w.radius);
+  std::uniform_real_distribution<double> turn(0.0, 2.0 * k_pi);
+  std::uniform_real_distribution<double> size(0.0, 0.25 * w.radius);
+  int clear = 0, in_front_clear = 0;
+  for (int k = 0; k < 20000; ++k) {
+    const double h = along(rng), rho = out(rng), phi = turn(rng), r = size(rng);
+    const Vec3 x = w.center + w.axis * h + (e1 * std::cos(phi) + e2 * std::sin(phi)) * rho;
+    const WallHit hit = hit_cylinder(w, x);
+    const bool says = clear_of_mantle(w, x, r);
+    if (says) {
+      EXPECT_TRUE(r - hit.dist < 0.0) << "point " << k;
+      clear += 1;
+    }
+    // In front of the mantle, with a gap (margin far above rounding): clear by the shortcut.
+    if (std::fabs(h) < 0.99 * w.half_length && rho > (w.radius + r) * (1.0 + 1e-9)) {
+      EXPECT_TRUE(says) << "point " << k;
+      in_front_clear += 1;
+    }
+  }
+  EXPECT_GT(in_front_clear, 1000);  // the sample reaches the case that matters
+  EXPECT_GE(clear, in_front_clear);
+}
+
 }  // namespace
 }  // namespace pdem::test
