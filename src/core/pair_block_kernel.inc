@@ -280,7 +280,9 @@ void evaluate_pair_block(PairBlock& b, double dt) {
       b.state[l] = on * (coh * seeded + (1.0 - coh)) + (1.0 - on);
     }
     for (int it = 0; it < jkr::k_newton_max; ++it) {
-      double pending = 0.0;
+      // Lanes still iterating, counted in integers (a floating-point sum over the lanes would be
+      // added one lane after the other: its order is kept).
+      int pending = 0;
 #pragma omp simd reduction(+ : pending)
       for (int l = 0; l < nl; ++l) {
         const double cr = b.jkr_c[l] * b.r_eff[l], rd = b.r_eff[l] * b.overlap[l];
@@ -300,9 +302,9 @@ void evaluate_pair_block(PairBlock& b, double dt) {
         const double now = ok * conv + (1.0 - ok) * 2.0;
         const double st = live * now + (1.0 - live) * s0;
         b.state[l] = st;
-        pending += st == 0.0 ? 1.0 : 0.0;
+        pending += st == 0.0 ? 1 : 0;
       }
-      if (pending == 0.0) break;
+      if (pending == 0) break;
     }
     for (int l = 0; l < nl; ++l)
       if (b.active[l] > 0.0 && b.gamma[l] > 0.0 && (b.state[l] != 1.0 || b.root[l] == 0.0))
