@@ -10,8 +10,76 @@
 #include "core/pair_forces.hpp"
 #include "core/wall_contacts.hpp"
 
+// The candidate scan in AVX-512 where GCC can target it per function (x86-64 only).
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define PDEM_SCAN_V4 1
+#include <immintrin.h>
+#else
+#define PDEM_SCAN_V4 0
+#endif
+
 namespace pdem {
 namespace {
+
+// One occupied neighbour cell of a particle's cell in the rebuild's candidate loop: its
+// particles j0..j1 - 1, the image shift, and which side of the own cell it lies on along each
+// axis (an index into the particle's gaps along x, y, z).
+struct Segment {
+  std::uint32_t j0, j1;
+  double sx, sy, sz;
+  int qx, qy, qz;
+};
+
+#if PDEM_SCAN_V4
+// Candidates j..j1-1 of one cell segment within reach of sphere i (centre xi, yi, zi, reach ri;
+// the segment's image shift sx, sy, sz) appended to out from m: eight candidates at a time with
+// the scalar loop's operations lane by lane (so the same list), the kept indices compressed
+// into place. out must hold 8 entries past m + (j1 - j). Returns the new m.
+__attribute__((target("arch=x86-64-v4"))) std::size_t scan_segment_v4(
+    const SphereColumns& sp, std::uint32_t j, std::uint32_t j1, double xi, double yi, double zi,
+    double ri, double sx, double sy, double sz, std::uint32_t* out, std::size_t m) {
+  const __m512d vxi = _mm512_set1_pd(xi), vyi = _mm512_set1_pd(yi), vzi = _mm512_set1_pd(zi);
+  const __m512d vri = _mm512_set1_pd(ri);
+  const __m512d vsx = _mm512_set1_pd(sx), vsy = _mm512_set1_pd(sy), vsz = _mm512_set1_pd(sz);
+  const __m256i iota = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  for (; j < j1; j += 8) {
+    const std::uint32_t left = j1 - j;
+    const __mmask8 k = left >= 8 ? __mmask8{0xFF} : static_cast<__mmask8>((1u << left) - 1u);
+    const __m512d xj = _mm512_maskz_loadu_pd(k, sp.x.data() + j);
+    const __m512d yj = _mm512_maskz_loadu_pd(k, sp.y.data() + j);
+    const __m512d zj = _mm512_maskz_loadu_pd(k, sp.z.data() + j);
+    const __m512d rj = _mm512_maskz_loadu_pd(k, sp.r.data() + j);
+    const __m512d dx = _mm512_sub_pd(_mm512_sub_pd(vxi, xj), vsx);
+    const __m512d dy = _mm512_sub_pd(_mm512_sub_pd(vyi, yj), vsy);
+    const __m512d dz = _mm512_sub_pd(_mm512_sub_pd(vzi, zj), vsz);
+    const __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
+                                     _mm512_mul_pd(dz, dz));
+    const __m512d cut = _mm512_add_pd(vri, rj);
+    const __mmask8 hit = _mm512_mask_cmp_pd_mask(k, d2, _mm512_mul_pd(cut, cut), _CMP_LT_OQ);
+    const __m256i idx = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(j)), iota);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + m), _mm256_maskz_compress_epi32(hit, idx));
+    m += static_cast<std::size_t>(__builtin_popcount(hit));
+  }
+  return m;
+}
+
+// Row i of the half list: the segments within reach2 of sphere i (squared gaps gx, gy, gz to
+// each neighbour cell; the own cell's first segment from i + 1 on), scanned by
+// scan_segment_v4() in the scalar loop's segment order. out must hold 8 entries past m plus
+// the segments' particles. Returns the new m.
+__attribute__((target("arch=x86-64-v4"))) std::size_t scan_row_v4(
+    const SphereColumns& sp, const Segment* seg, int nseg, const double* gx, const double* gy,
+    const double* gz, double reach2, std::uint32_t i, std::uint32_t* out, std::size_t m) {
+  const double xi = sp.x[i], yi = sp.y[i], zi = sp.z[i], ri = sp.r[i];
+  for (int g = 0; g < nseg; ++g) {
+    const Segment& sg = seg[g];
+    if ((gz[sg.qz] + gy[sg.qy]) + gx[sg.qx] > reach2) continue;  // out of reach
+    const std::uint32_t j = sg.j0 <= i ? i + 1 : sg.j0;
+    m = scan_segment_v4(sp, j, sg.j1, xi, yi, zi, ri, sg.sx, sg.sy, sg.sz, out, m);
+  }
+  return m;
+}
+#endif
 
 bool inside(const Model& m, const Vec3& x) {
   for (int a = 0; a < 3; ++a)
@@ -297,12 +365,23 @@ void rebuild_neighbours(const Model& model, State& s) {
   //    list is the same for any thread count and any chunking.
   const double* rad = p.radius.data();
   const Vec3* pos = p.pos.data();
-  auto& spheres = s.scratch_spheres;  // centre and radius side by side: one load per candidate
-  spheres.resize(n);
+  auto& spheres = s.scratch_spheres;  // centre and reach (radius + share), one column each
+  spheres.x.resize(n);
+  spheres.y.resize(n);
+  spheres.z.resize(n);
+  spheres.r.resize(n);
   const double* hs = s.skin_half.data();
   const double* hw = s.wall_half.data();
 #pragma omp parallel for schedule(static) if (nl > k_parallel_min)
-  for (long i = 0; i < nl; ++i) spheres[i] = {pos[i].x, pos[i].y, pos[i].z, rad[i] + hs[i]};
+  for (long i = 0; i < nl; ++i) {
+    spheres.x[i] = pos[i].x;
+    spheres.y[i] = pos[i].y;
+    spheres.z[i] = pos[i].z;
+    spheres.r[i] = rad[i] + hs[i];
+  }
+#if PDEM_SCAN_V4
+  static const bool scan_v4 = __builtin_cpu_supports("x86-64-v4");
+#endif
   pl.begin.assign(n + 1, 0);
   const int threads = nl > k_parallel_min ? omp_get_max_threads() : 1;
   const long nchunk = threads > 1 ? 8L * threads : 1;
@@ -319,7 +398,8 @@ void rebuild_neighbours(const Model& model, State& s) {
   auto build = [&](auto mask_c) {
     constexpr int k_mask = decltype(mask_c)::value;
     const Vec3 len{model.period(0), model.period(1), model.period(2)};
-    const Sphere* sp = spheres.data();
+    const double *spx = spheres.x.data(), *spy = spheres.y.data(), *spz = spheres.z.data(),
+                 *spr = spheres.r.data();
     const Vec3 w{1.0 / grid.inv_cell[0], 1.0 / grid.inv_cell[1], 1.0 / grid.inv_cell[2]};
     const std::uint32_t* cfirst = grid.first.data();
     const std::uint32_t* clast = grid.last.data();
@@ -336,11 +416,6 @@ void rebuild_neighbours(const Model& model, State& s) {
       // The occupied neighbour cells of `own` from it on, in ascending cell order (the own cell
       // first), found once per cell and scanned by each of its particles: their particles
       // j0..j1, the image shift, and which side of the own cell they lie on along each axis.
-      struct Segment {
-        std::uint32_t j0, j1;
-        double sx, sy, sz;
-        int qx, qy, qz;  // index into the particle's gaps along x, y, z
-      };
       Segment seg[27];
       int nseg = 0;
       AxisCells xs, ys, zs;
@@ -378,30 +453,65 @@ void rebuild_neighbours(const Model& model, State& s) {
               if (a == 2) tm.sz = ac.shift[v], tm.qz = v;
             }
           }
+          // Cells next to each other along the fastest axis (stride 1) hold consecutive
+          // particles: one segment for them where the image shift is the same, whose gap along
+          // that axis is the own column's (0), so that the segment is pruned on the other two
+          // axes only. The list is the same (pruning only skips candidates out of reach, and the
+          // row stays ascending); fewer, longer segments suit the vector scan.
+          const int a0 = ax[0];
+          const AxisCells& fast = *acs[a0];
+          const int own_col = a0 == 0 ? cx : (a0 == 1 ? cy : cz);
+          int v_own = 0;
+          for (int v = 0; v < fast.n; ++v)
+            if (fast.cell[v] == own_col) v_own = v;
           nseg = 0;
           for (int u2 = 0; u2 < nt[2]; ++u2)
-            for (int u1 = 0; u1 < nt[1]; ++u1)
+            for (int u1 = 0; u1 < nt[1]; ++u1) {
+              const int row_first = nseg;  // segments of this row of cells
               for (int u0 = 0; u0 < nt[0]; ++u0) {
                 const Term &t0 = t[0][u0], &t1 = t[1][u1], &t2 = t[2][u2];
                 const std::size_t cell = t2.off + t1.off + t0.off;
                 if (cell < own || cfirst[cell] == clast[cell]) continue;  // before i, or empty
                 // (The shifts are 0 or +-L: the sums are exact.)
-                seg[nseg++] = {cfirst[cell],          clast[cell],           t0.sx + t1.sx + t2.sx,
-                               t0.sy + t1.sy + t2.sy, t0.sz + t1.sz + t2.sz, t0.qx + t1.qx + t2.qx,
-                               t0.qy + t1.qy + t2.qy, t0.qz + t1.qz + t2.qz};
+                const Segment next{cfirst[cell],          clast[cell],
+                                   t0.sx + t1.sx + t2.sx, t0.sy + t1.sy + t2.sy,
+                                   t0.sz + t1.sz + t2.sz, t0.qx + t1.qx + t2.qx,
+                                   t0.qy + t1.qy + t2.qy, t0.qz + t1.qz + t2.qz};
+                if (nseg > row_first) {
+                  Segment& prev = seg[nseg - 1];
+                  if (prev.j1 == next.j0 && prev.sx == next.sx && prev.sy == next.sy &&
+                      prev.sz == next.sz) {
+                    prev.j1 = next.j1;
+                    (a0 == 0 ? prev.qx : (a0 == 1 ? prev.qy : prev.qz)) = v_own;
+                    continue;
+                  }
+                }
+                seg[nseg++] = next;
               }
+            }
         }
         const std::size_t row0 = m;
-        const Sphere si = sp[i];
-        const double ri = si.r;  // r_i + h_i
+        const double xi = spx[i], yi = spy[i], zi = spz[i];
+        const double ri = spr[i];  // r_i + h_i
         // Cells farther from x_i than any partner can reach (r_i + h_i + r_max + h_max, with a
         // margin far above the rounding of the cell bounds) hold no pair: skipped.
         const double reach = (ri + rmax + hmax) * (1.0 + 1e-9) + 1e-12;
         const double reach2 = reach * reach;
         double gx[3], gy[3], gz[3];  // squared distance to each neighbour cell along each axis
-        axis_gaps(xs, si.x - grid.origin.x, cx, w.x, gx);
-        axis_gaps(ys, si.y - grid.origin.y, cy, w.y, gy);
-        axis_gaps(zs, si.z - grid.origin.z, cz, w.z, gz);
+        axis_gaps(xs, xi - grid.origin.x, cx, w.x, gx);
+        axis_gaps(ys, yi - grid.origin.y, cy, w.y, gy);
+        axis_gaps(zs, zi - grid.origin.z, cz, w.z, gz);
+#if PDEM_SCAN_V4
+        if (k_mask == 0 && scan_v4) {
+          std::size_t most = 8;  // (8 spare entries: the vector scan stores whole vectors)
+          for (int g = 0; g < nseg; ++g) most += seg[g].j1 - seg[g].j0;
+          if (buf.size() < m + most) buf.resize(2 * (m + most) + 256);
+          m = scan_row_v4(spheres, seg, nseg, gx, gy, gz, reach2, static_cast<std::uint32_t>(i),
+                          buf.data(), m);
+          pl.begin[i + 1] = static_cast<std::uint32_t>(m - row0);
+          continue;
+        }
+#endif
         for (int g = 0; g < nseg; ++g) {
           const Segment& sg = seg[g];
           if ((gz[sg.qz] + gy[sg.qy]) + gx[sg.qx] > reach2) continue;  // out of reach
@@ -412,13 +522,12 @@ void rebuild_neighbours(const Model& model, State& s) {
           if (j < j1 && buf.size() < m + (j1 - j)) buf.resize(2 * (m + (j1 - j)) + 256);
           std::uint32_t* out = buf.data();
           for (; j < j1; ++j) {
-            const Sphere sj = sp[j];
             // (x_i - x_j) - shift: the same operations as Model::min_image's.
-            double dx = (si.x - sj.x) - sx, dy = (si.y - sj.y) - sy, dz = (si.z - sj.z) - sz;
+            double dx = (xi - spx[j]) - sx, dy = (yi - spy[j]) - sy, dz = (zi - spz[j]) - sz;
             if constexpr (k_mask & 1) dx = min_image_1d(dx, len.x);
             if constexpr (k_mask & 2) dy = min_image_1d(dy, len.y);
             if constexpr (k_mask & 4) dz = min_image_1d(dz, len.z);
-            const double cut = ri + sj.r;
+            const double cut = ri + spr[j];
             out[m] = j;
             m += dx * dx + dy * dy + dz * dz < cut * cut ? 1 : 0;
           }

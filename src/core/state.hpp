@@ -90,9 +90,10 @@ struct CellGrid {
   std::size_t n_sorted = 0;                    // particles covered; later ones were inserted since
 };
 
-// A particle's centre and radius side by side (the rebuild's candidate loop).
-struct Sphere {
-  double x, y, z, r;
+// The particles' centres and radii plus shares at a rebuild, one array per coordinate (the
+// candidate loop reads them eight at a time where the CPU has the vectors).
+struct SphereColumns {
+  std::vector<double> x, y, z, r;
 };
 
 // The lists of the last rebuild while the next one carries their memories over (storage reused).
@@ -121,7 +122,7 @@ struct State {
   std::vector<std::uint32_t> scratch_new_index;  // (n) rebuild: new index of each old one
   std::vector<std::uint32_t> scratch_order;      // (n) reused by the sort at rebuild
   std::vector<std::uint32_t> scratch_sort;       // (n) the sort's second buffer
-  std::vector<Sphere> scratch_spheres;           // (n) positions and radii at rebuild
+  SphereColumns scratch_spheres;                 // (n each) positions and reaches at rebuild
   // The neighbour lists stand while every particle stays within skin_half of where the mean
   // flow (skin_frame_velocity, the free particles' mean velocity at the rebuild) has carried its
   // rebuild position, and within wall_half of that position itself.

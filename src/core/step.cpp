@@ -437,8 +437,9 @@ std::size_t engine_bytes(const State& s) {
   b += bytes_of(s.walls.begin) + bytes_of(s.walls.elem) + bytes_of(s.walls.history);
   b += bytes_of(s.grid.first) + bytes_of(s.grid.last) + bytes_of(s.grid.occupied);
   b += bytes_of(s.scratch_new_index) + bytes_of(s.scratch_order) + bytes_of(s.scratch_sort) +
-       bytes_of(s.scratch_spheres) + bytes_of(s.skin_half) + bytes_of(s.wall_half) +
-       bytes_of(s.scratch_skin);
+       bytes_of(s.scratch_spheres.x) + bytes_of(s.scratch_spheres.y) +
+       bytes_of(s.scratch_spheres.z) + bytes_of(s.scratch_spheres.r) + bytes_of(s.skin_half) +
+       bytes_of(s.wall_half) + bytes_of(s.scratch_skin);
   for (const auto& row : s.scratch_rows) b += bytes_of(row);
   for (const auto& c : s.scratch_wall_cands) b += bytes_of(c);
   const OldLists& o = s.old_lists;

@@ -85,6 +85,63 @@ GasRun run_gas(double skin_steps, Vec3 drift = {}) {
   return out;
 }
 
+// The half list is exactly the pairs within reach: i < j with a gap below h_i + h_j (the
+// shares after the rebuild), whatever path the candidate scan takes (vector or scalar, cells
+// joined along the fastest axis, periodic images by cell or by pair). Brute force over every
+// pair with the minimum image; pairs within 1e-9 of the cut may go either way (rounding).
+// Rows ascending, no pair twice. Periodic widths of 0.12 m (8 cells) and 0.03 m (2 cells: the
+// minimum image per pair).
+void expect_list_is_pairs_within_reach(double width_y) {
+  Model m = make_model({pellet_material(), steel_material()},
+                       Interaction{0.3, 0.5, 0.0, 0.0, 0.0, 0.0, 1.0});
+  m.domain_min = Vec3{0.0, 0.0, -0.01};
+  m.domain_max = Vec3{0.12, width_y, 0.1};
+  m.periodic = {true, true, false};
+  m.dt = 2e-5;
+  m.skin = 6e-4;
+  m.skin_steps = 15.0;
+  m.skin_cap = 2.5e-3;
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  State s;
+  for (int k = 0; k < 600; ++k) {
+    const double r = 0.0015 + 0.0035 * u(rng);
+    const Vec3 x{0.12 * u(rng), width_y * u(rng), 0.03 * u(rng)};
+    const Vec3 v{u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5};  // shares of every size
+    add_particle(m, s, ParticleInit{0, r, x, v * (k % 4 == 0 ? 6.0 : 0.4), {}, false, -1});
+  }
+  initialize(m, s);
+  rebuild_neighbours(m, s);
+  const Particles& p = s.p;
+  const std::size_t n = p.size();
+  ASSERT_EQ(s.skin_half.size(), n);
+  std::size_t listed = 0, within = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto* b = s.pairs.j.data() + s.pairs.begin[i];
+    const auto* e = s.pairs.j.data() + s.pairs.begin[i + 1];
+    for (const auto* q = b; q + 1 < e; ++q) ASSERT_LT(*q, *(q + 1)) << "row " << i;
+    for (std::size_t j = i + 1; j < n; ++j) {
+      const double d = norm(m.min_image(p.pos[i] - p.pos[j]));
+      const double cut = p.radius[i] + s.skin_half[i] + p.radius[j] + s.skin_half[j];
+      const bool in_list = std::binary_search(b, e, static_cast<std::uint32_t>(j));
+      if (d < cut * (1.0 - 1e-9)) {
+        within += 1;
+        EXPECT_TRUE(in_list) << "pair " << i << "-" << j << " within reach, not listed";
+      } else if (d > cut * (1.0 + 1e-9)) {
+        EXPECT_FALSE(in_list) << "pair " << i << "-" << j << " out of reach, listed";
+      }
+      listed += in_list ? 1 : 0;
+    }
+  }
+  EXPECT_EQ(listed, s.pairs.j.size());  // every entry a pair i < j
+  EXPECT_GT(within, 300u);              // a crowd, not a few pairs
+}
+
+TEST(FlowSkin, ListIsThePairsWithinReach) {
+  expect_list_is_pairs_within_reach(0.12);
+  expect_list_is_pairs_within_reach(0.03);
+}
+
 TEST(FlowSkin, NoContactMissedAndFewerRebuilds) {
   const GasRun fixed = run_gas(0.0);
   const GasRun tuned = run_gas(15.0);
