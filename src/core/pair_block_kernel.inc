@@ -755,13 +755,22 @@ void wall_forces_block(const Model& m, State& s) {
         const std::uint32_t e = wl.elem[k];
         ContactHistory& h = wl.history[k];
         const bool held = NM == NormalModel::jkr && h.active();  // JKR: held below contact
-        // Most candidates are rolls the particle is not touching: their distance only.
-        if (!held && e >= cyl0 && clear_of_mantle(m.cylinders[e - cyl0], x, ri)) {
-          if (h.flags != 0) h = ContactHistory{};  // (a history without flags is zero already)
-          continue;
-        }
         WallCommon common;
-        const WallHit hit = element_hit(m, e, x, common);
+        WallHit hit;
+        if (e >= cyl0) {
+          // Most candidates are rolls the particle is not touching: their distance only. The
+          // rest take the whole hit here, inline (element_hit()'s for a cylinder), so the
+          // compiler shares the distance's operations between the two.
+          const CylinderWall& cw = m.cylinders[e - cyl0];
+          if (!held && clear_of_mantle(cw, x, ri)) {
+            if (h.flags != 0) h = ContactHistory{};  // (a history without flags is zero already)
+            continue;
+          }
+          common = cw.common;
+          hit = hit_cylinder(cw, x);
+        } else {
+          hit = element_hit(m, e, x, common);
+        }
         if (ri - hit.dist < 0.0 && !held) {
           if (h.flags != 0) h = ContactHistory{};
           continue;
