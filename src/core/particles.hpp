@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <span>
+#include <type_traits>
 #include <vector>
 
 #include "core/vec3.hpp"
@@ -51,20 +52,57 @@ struct Particles {
   }
 
   // Reorder: new index k holds old index order[k]. `order` may be shorter than size() (drops).
+  // Every field in one parallel region; each is gathered into the spare array of its element
+  // type and swapped with it, so the spares keep storage from one call to the next (a rebuild
+  // allocated and zeroed a new array per field before, most of its reordering time).
   void permute(std::span<const std::uint32_t> order) {
-#define PDEM_PERMUTE(type, name, comment) permute_one(name, order);
-    PDEM_PARTICLE_FIELDS(PDEM_PERMUTE)
+    const long n = static_cast<long>(order.size());
+#pragma omp parallel if (n > 4096)
+    {
+#define PDEM_PERMUTE(type, name, comment) permute_one(name, order, spare<type>());
+      PDEM_PARTICLE_FIELDS(PDEM_PERMUTE)
 #undef PDEM_PERMUTE
+    }
+  }
+
+  // The spare arrays' bytes (engine memory).
+  std::size_t spare_bytes() const {
+    return spare_u32_.capacity() * sizeof(std::uint32_t) +
+           spare_u16_.capacity() * sizeof(std::uint16_t) +
+           spare_u8_.capacity() * sizeof(std::uint8_t) +
+           spare_i32_.capacity() * sizeof(std::int32_t) + spare_d_.capacity() * sizeof(double) +
+           spare_v_.capacity() * sizeof(Vec3);
   }
 
  private:
+  std::vector<std::uint32_t> spare_u32_;
+  std::vector<std::uint16_t> spare_u16_;
+  std::vector<std::uint8_t> spare_u8_;
+  std::vector<std::int32_t> spare_i32_;
+  std::vector<double> spare_d_;
+  std::vector<Vec3> spare_v_;
+
   template <class T>
-  static void permute_one(std::vector<T>& v, std::span<const std::uint32_t> order) {
-    std::vector<T> out(order.size());
+  std::vector<T>& spare() {
+    if constexpr (std::is_same_v<T, std::uint32_t>) return spare_u32_;
+    if constexpr (std::is_same_v<T, std::uint16_t>) return spare_u16_;
+    if constexpr (std::is_same_v<T, std::uint8_t>) return spare_u8_;
+    if constexpr (std::is_same_v<T, std::int32_t>) return spare_i32_;
+    if constexpr (std::is_same_v<T, double>) return spare_d_;
+    if constexpr (std::is_same_v<T, Vec3>) return spare_v_;
+  }
+
+  // Inside permute()'s parallel region (or alone when it runs on one thread).
+  template <class T>
+  static void permute_one(std::vector<T>& v, std::span<const std::uint32_t> order,
+                          std::vector<T>& tmp) {
+#pragma omp single
+    tmp.resize(order.size());
     const long n = static_cast<long>(order.size());
-#pragma omp parallel for schedule(static) if (n > 4096)
-    for (long k = 0; k < n; ++k) out[k] = v[order[k]];
-    v.swap(out);
+#pragma omp for schedule(static)
+    for (long k = 0; k < n; ++k) tmp[k] = v[order[k]];
+#pragma omp single
+    v.swap(tmp);
   }
 };
 
