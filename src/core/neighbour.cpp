@@ -669,8 +669,12 @@ void rebuild_neighbours(const Model& model, State& s) {
     }
   }
 
+  s.bodies.resize(n);
 #pragma omp parallel for schedule(static) if (nl > k_parallel_min)
-  for (long i = 0; i < nl; ++i) p.pos_at_rebuild[i] = p.pos[i];
+  for (long i = 0; i < nl; ++i) {
+    p.pos_at_rebuild[i] = p.pos[i];
+    s.bodies[i] = {p.radius[i], p.mass[i], p.inv_mass[i], p.inertia[i]};
+  }
   plan_thread_shares(s, omp_get_max_threads());
   s.rebuild_time = s.time;
   s.rebuilds += 1;

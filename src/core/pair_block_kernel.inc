@@ -42,11 +42,34 @@ inline void gather_xyz(const void* base, const std::uint32_t* idx, double (*out)
 }
 #endif
 
-// One side's particle data for every lane of a block (idx: the lane's particle on that side).
-inline void gather_side(const Particles& p, const std::uint32_t* idx, double* r, double* mass,
-                        double* inv_m, double* in, double (*v)[k_block_lanes],
-                        double (*w)[k_block_lanes], double (*pv)[k_block_lanes],
-                        double (*pw)[k_block_lanes]) {
+#if PDEM_PAIR_AVX2
+// Each lane's BodyRecord into rows radius, mass, inv_mass, inertia: four lanes at a time, the
+// 4 x 4 block transposed in registers.
+inline void gather_bodies(const BodyRecord* bodies, const std::uint32_t* idx, double* r,
+                          double* mass, double* inv_m, double* in) {
+  for (int l = 0; l < k_block_lanes; l += 4) {
+    const __m256d b0 = _mm256_load_pd(&bodies[idx[l]].radius);
+    const __m256d b1 = _mm256_load_pd(&bodies[idx[l + 1]].radius);
+    const __m256d b2 = _mm256_load_pd(&bodies[idx[l + 2]].radius);
+    const __m256d b3 = _mm256_load_pd(&bodies[idx[l + 3]].radius);
+    const __m256d t0 = _mm256_unpacklo_pd(b0, b1);  // r0 r1 1/m0 1/m1
+    const __m256d t1 = _mm256_unpackhi_pd(b0, b1);  // m0 m1 I0 I1
+    const __m256d t2 = _mm256_unpacklo_pd(b2, b3);
+    const __m256d t3 = _mm256_unpackhi_pd(b2, b3);
+    _mm256_store_pd(r + l, _mm256_permute2f128_pd(t0, t2, 0x20));
+    _mm256_store_pd(inv_m + l, _mm256_permute2f128_pd(t0, t2, 0x31));
+    _mm256_store_pd(mass + l, _mm256_permute2f128_pd(t1, t3, 0x20));
+    _mm256_store_pd(in + l, _mm256_permute2f128_pd(t1, t3, 0x31));
+  }
+}
+#endif
+
+// One side's particle data for every lane of a block (idx: the lane's particle on that side;
+// bodies: the particles' BodyRecords, or null to read the particle arrays).
+inline void gather_side(const Particles& p, const BodyRecord* bodies, const std::uint32_t* idx,
+                        double* r, double* mass, double* inv_m, double* in,
+                        double (*v)[k_block_lanes], double (*w)[k_block_lanes],
+                        double (*pv)[k_block_lanes], double (*pw)[k_block_lanes]) {
   const double* radius = p.radius.data();
   const double* pmass = p.mass.data();
   const double* inv_mass = p.inv_mass.data();
@@ -55,13 +78,22 @@ inline void gather_side(const Particles& p, const std::uint32_t* idx, double* r,
   const Vec3* omega = p.omega.data();
   const Vec3* vel_pred = p.vel_pred.data();
   const Vec3* omega_pred = p.omega_pred.data();
+#if PDEM_PAIR_AVX2
+  if (bodies != nullptr) {
+    gather_bodies(bodies, idx, r, mass, inv_m, in);
+  } else
+#else
+  (void)bodies;
+#endif
+  {
 #pragma omp simd
-  for (int l = 0; l < k_block_lanes; ++l) {
-    const std::uint32_t i = idx[l];
-    r[l] = radius[i];
-    mass[l] = pmass[i];
-    inv_m[l] = inv_mass[i];
-    in[l] = inertia[i];
+    for (int l = 0; l < k_block_lanes; ++l) {
+      const std::uint32_t i = idx[l];
+      r[l] = radius[i];
+      mass[l] = pmass[i];
+      inv_m[l] = inv_mass[i];
+      in[l] = inertia[i];
+    }
   }
 #if PDEM_PAIR_AVX2
   gather_xyz<sizeof(Vec3), 0>(vel, idx, v);
@@ -122,15 +154,15 @@ inline void pad_block(PairBlock& b) {
 // dist, surface velocity in vj, angular velocity in wj, frictionless flag in fric), as
 // wall_forces_impl() hands them to contact_law().
 template <NormalModel NM, RollingModel RM, bool Wall = false>
-void gather_block(PairBlock& b, const Particles& p, const PairParams* table,
-                  const ContactHistory* hist) {
+void gather_block(PairBlock& b, const Particles& p, const BodyRecord* bodies,
+                  const PairParams* table, const ContactHistory* hist) {
   constexpr int nl = k_block_lanes;  // every lane (pad_block() fills a partial block)
-  gather_side(p, b.i, b.ri, b.mass_i, b.inv_m_i, b.in_i, b.vi, b.wi, b.pvi, b.pwi);
+  gather_side(p, bodies, b.i, b.ri, b.mass_i, b.inv_m_i, b.in_i, b.vi, b.wi, b.pvi, b.pwi);
   if constexpr (Wall) {
 #pragma omp simd
     for (int l = 0; l < nl; ++l) b.in_j[l] = 0.0;  // rigid
   } else {
-    gather_side(p, b.j, b.rj, b.mass_j, b.inv_m_j, b.in_j, b.vj, b.wj, b.pvj, b.pwj);
+    gather_side(p, bodies, b.j, b.rj, b.mass_j, b.inv_m_j, b.in_j, b.vj, b.wj, b.pvj, b.pwj);
   }
 #if PDEM_PAIR_AVX2
   gather_xyz<sizeof(ContactHistory), offsetof(ContactHistory, shear)>(hist, b.pair, b.shear);
@@ -582,13 +614,14 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
   Vec3* torque = p.torque.data();
   // Collected or lost particles stay flagged until the next rebuild; most steps have none.
   const bool any_removed = s.removed_pending > 0;
+  const BodyRecord* bodies = s.bodies.size() == p.size() ? s.bodies.data() : nullptr;
 #pragma omp parallel if (n > k_parallel_min)
   {
     PairBlock b;
     std::uint32_t end = 0;  // one past the chunk's last particle
     auto flush = [&] {
       pad_block<false>(b);
-      gather_block<NM, RM>(b, p, m.pairs.data(), pl.history.data());
+      gather_block<NM, RM>(b, p, bodies, m.pairs.data(), pl.history.data());
       evaluate_pair_block<NM, RM>(b, dt);
       for (int l = 0; l < b.count; ++l) {
         const std::uint32_t k = b.pair[l];
@@ -716,6 +749,7 @@ void wall_forces_block(const Model& m, State& s) {
   const long n = static_cast<long>(p.size());
   const double dt = m.dt;
   const std::uint32_t mesh0 = m.mesh_first(0), cyl0 = m.cyl0();
+  const BodyRecord* bodies = s.bodies.size() == p.size() ? s.bodies.data() : nullptr;
   const auto nmat = static_cast<std::uint32_t>(m.nmat());
   Vec3* force = p.force.data();
   Vec3* torque = p.torque.data();
@@ -724,7 +758,7 @@ void wall_forces_block(const Model& m, State& s) {
     PairBlock b;
     auto flush = [&] {
       pad_block<true>(b);
-      gather_block<NM, RM, true>(b, p, m.pairs.data(), wl.history.data());
+      gather_block<NM, RM, true>(b, p, bodies, m.pairs.data(), wl.history.data());
       evaluate_pair_block<NM, RM, true>(b, dt);
       for (int l = 0; l < b.count; ++l) {
         const std::uint32_t k = b.pair[l], i = b.i[l];

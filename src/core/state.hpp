@@ -96,6 +96,12 @@ struct SphereColumns {
   std::vector<double> x, y, z, r;
 };
 
+// A particle's constant properties side by side, for the block kernel's loads (one 32-byte
+// load per lane instead of four scattered ones).
+struct alignas(32) BodyRecord {
+  double radius, mass, inv_mass, inertia;
+};
+
 // The lists of the last rebuild while the next one carries their memories over (storage reused).
 struct OldLists {
   std::vector<std::uint32_t> pair_begin, pair_j, wall_begin, wall_elem;
@@ -133,6 +139,9 @@ struct State {
   OldLists old_lists;
   std::vector<std::vector<std::uint32_t>> scratch_rows;        // (nchunk)(*) pair rows being built
   std::vector<std::vector<std::uint32_t>> scratch_wall_cands;  // (nelem)(*) rebuild: candidates
+  // (n) radius, mass, inverse mass and inertia of the particles of the last rebuild, in their
+  // order (set at each rebuild; the block kernel reads them where their count is the particles').
+  std::vector<BodyRecord> bodies;
 };
 
 }  // namespace pdem

@@ -431,7 +431,7 @@ std::size_t engine_bytes(const State& s) {
 #define PDEM_BYTES(type, name, comment) b += bytes_of(s.p.name);
   PDEM_PARTICLE_FIELDS(PDEM_BYTES)
 #undef PDEM_BYTES
-  b += s.p.spare_bytes();
+  b += s.p.spare_bytes() + bytes_of(s.bodies);
   const PairList& pl = s.pairs;
   b += bytes_of(pl.begin) + bytes_of(pl.j) + bytes_of(pl.history) + bytes_of(pl.deferred) +
        bytes_of(pl.cross_begin) + bytes_of(pl.cross_slot) + bytes_of(pl.cross_off);

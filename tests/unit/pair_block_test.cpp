@@ -157,6 +157,11 @@ Coverage compare(NormalModel nm, RollingModel rm, bool periodic, std::uint32_t s
   index_pair_chunks(pl, n);
   EXPECT_GT(pl.j.size(), 1000u);
   EXPECT_GT(pl.cross_slot.size(), 20u);  // two chunks: some pairs cross
+  // Every third seed without the BodyRecords a rebuild leaves (the kernel then reads the
+  // particle arrays), the others with them.
+  if (seed % 3 != 0)
+    for (std::uint32_t i = 0; i < n; ++i)
+      s.bodies.push_back({s.p.radius[i], s.p.mass[i], s.p.inv_mass[i], s.p.inertia[i]});
 
   const std::vector<Vec3> force0 = s.p.force, torque0 = s.p.torque;
   State ref = s;
