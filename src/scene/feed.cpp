@@ -39,26 +39,17 @@ SinkIndex index_sinks(const std::vector<Sink>& sinks) {
   ix.x0 = lo;
   ix.inv_w = hi > lo ? static_cast<double>(nbins) / (hi - lo) : 0.0;
   ix.bins.resize(nbins);
+  ix.bin_top.assign(nbins, -1e300);
   for (std::uint32_t k = 0; k < sinks.size(); ++k)
     for (const auto& b : sinks[k].boxes) {
       const auto a = static_cast<std::size_t>(std::max(0.0, (b.min.x - lo) * ix.inv_w));
       const auto e = static_cast<std::size_t>(std::max(0.0, (b.max.x - lo) * ix.inv_w));
-      for (std::size_t q = a; q <= std::min(e, nbins - 1); ++q) ix.bins[q].emplace_back(k, b);
+      for (std::size_t q = a; q <= std::min(e, nbins - 1); ++q) {
+        ix.bins[q].emplace_back(k, b);
+        ix.bin_top[q] = std::max(ix.bin_top[q], b.max.z);
+      }
     }
   return ix;
-}
-
-int find_sink(const SinkIndex& ix, const Vec3& x) {
-  if (ix.bins.empty() || x.z > ix.z_top || x.x < ix.x0) return -1;
-  const auto q = static_cast<std::size_t>((x.x - ix.x0) * ix.inv_w);
-  if (q > ix.bins.size()) return -1;
-  const auto& bin = ix.bins[std::min(q, ix.bins.size() - 1)];  // q == size: the last edge
-  int best = -1;
-  for (const auto& [k, b] : bin)
-    if (x.x >= b.min.x && x.x <= b.max.x && x.y >= b.min.y && x.y <= b.max.y && x.z >= b.min.z &&
-        x.z <= b.max.z && (best < 0 || static_cast<int>(k) < best))
-      best = static_cast<int>(k);
-  return best;
 }
 
 }  // namespace pdem

@@ -2,6 +2,7 @@
 // Model entities; their running state lives in State so that a checkpoint carries it.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <random>
 #include <string>
@@ -52,11 +53,27 @@ struct Sink {
 struct SinkIndex {
   double x0 = 0.0, inv_w = 0.0;
   std::vector<std::vector<std::pair<std::uint32_t, SinkBox>>> bins;  // (sink, box) per x bin
-  double z_top = -1e300;                                             // highest box top
+  std::vector<double> bin_top;  // the highest box top in each bin
+  double z_top = -1e300;        // highest box top
 };
 SinkIndex index_sinks(const std::vector<Sink>& sinks);
-// The sink holding x (the first in model order), or -1.
-int find_sink(const SinkIndex& index, const Vec3& x);
+
+// The sink holding x (the first in model order), or -1. Inline, with the bin's own top as an
+// early out: every particle asks at every step, and most sit above the boxes of their bin (a
+// screen's boxes reach the line of the roll axes, the pellets on the rolls are above it).
+inline int find_sink(const SinkIndex& ix, const Vec3& x) {
+  if (ix.bins.empty() || x.z > ix.z_top || x.x < ix.x0) return -1;
+  const auto q = static_cast<std::size_t>((x.x - ix.x0) * ix.inv_w);
+  if (q > ix.bins.size()) return -1;
+  const std::size_t qb = std::min(q, ix.bins.size() - 1);  // q == size: the last edge
+  if (x.z > ix.bin_top[qb]) return -1;
+  int best = -1;
+  for (const auto& [k, b] : ix.bins[qb])
+    if (x.x >= b.min.x && x.x <= b.max.x && x.y >= b.min.y && x.y <= b.max.y && x.z >= b.min.z &&
+        x.z <= b.max.z && (best < 0 || static_cast<int>(k) < best))
+      best = static_cast<int>(k);
+  return best;
+}
 
 // Running state of a factory.
 struct FactoryState {
