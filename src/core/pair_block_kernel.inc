@@ -40,9 +40,7 @@ inline void gather_xyz(const void* base, const std::uint32_t* idx, double (*out)
     _mm256_store_pd(out[2] + l, _mm256_permute2f128_pd(t0, t2, 0x31));
   }
 }
-#endif
 
-#if PDEM_PAIR_AVX2
 // Each lane's BodyRecord into rows radius, mass, inv_mass, inertia: four lanes at a time, the
 // 4 x 4 block transposed in registers.
 inline void gather_bodies(const BodyRecord* bodies, const std::uint32_t* idx, double* r,
