@@ -1,7 +1,7 @@
 // Whole roller-screen runs through the CLI on a short screen slice: exact mass balance, the
 // streams adding up to the feed, the extreme screens, and the source's finding that a wider
-// undersize gap raises the undersize return rate, FRE and the product lost to undersize, and
-// does not raise PSE.
+// undersize gap raises the undersize return rate and the product lost to undersize, and does not
+// lower FRE nor raise PSE (beyond their noise).
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
@@ -106,7 +106,8 @@ TEST(ScreenChecks, NarrowGapsSendEverythingToOversize) {
 }
 
 // The source's finding, and the partition curves behind it: a wider undersize gap sends more to
-// undersize (return rate, FRE up), loses more product (PSE down) and moves the undersize cut up.
+// undersize (return rate up, FRE not down), loses more product (PSE not up) and moves the
+// undersize cut up.
 TEST(ScreenChecks, WiderUndersizeGapRaisesFreAndReturnLowersPse) {
   const Result narrow = run_screen("gap75", mini_screen(7.5, 14.0, 12.0));
   const Result wide = run_screen("gap90", mini_screen(9.0, 14.0, 12.0));
@@ -119,15 +120,21 @@ TEST(ScreenChecks, WiderUndersizeGapRaisesFreAndReturnLowersPse) {
   const auto& n = narrow.kpis["screen"];
   const auto& w = wide.kpis["screen"];
   EXPECT_GT(w["undersize_return_rate"].get<double>(), n["undersize_return_rate"].get<double>());
-  EXPECT_GT(w["fines_removal_efficiency"].get<double>(),
-            n["fines_removal_efficiency"].get<double>());
+  const auto& nci = narrow.kpis["screen_ci95"];
+  const auto& wci = wide.kpis["screen_ci95"];
+  // FRE rises too, but on this deck by less than one run's noise: seeds 3-7 gave 0.303 against
+  // 0.341 on average, each run scattering by ~0.03 (its batch-means interval is +-0.04 to 0.10),
+  // so one seed orders them the right way only about 5 times in 6. The wider gap's FRE must
+  // not come out significantly lower.
+  EXPECT_GT(
+      w["fines_removal_efficiency"].get<double>() - n["fines_removal_efficiency"].get<double>(),
+      -std::hypot(nci["fines_removal_efficiency"].get<double>(),
+                  wci["fines_removal_efficiency"].get<double>()));
   // The product the wider gap lets through is what lowers PSE: it must rise. PSE itself is
   // dominated on this short deck by the product riding over the on-size section to oversize,
   // whose noise over 12 s is +-0.1 (its batch-means interval; seeds 3-5 scatter as much): it must
   // not come out significantly higher.
   EXPECT_GT(w["loss_to_undersize_tph"].get<double>(), n["loss_to_undersize_tph"].get<double>());
-  const auto& nci = narrow.kpis["screen_ci95"];
-  const auto& wci = wide.kpis["screen_ci95"];
   EXPECT_LT(w["product_screening_efficiency"].get<double>() -
                 n["product_screening_efficiency"].get<double>(),
             std::hypot(nci["product_screening_efficiency"].get<double>(),
