@@ -39,6 +39,12 @@ add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-con
 # lets the compiler vectorise loops that select between two computed values. Neither changes a
 # result: pelletdem never reads errno nor enables floating-point traps.
 add_compile_options(-ffp-contract=off -fno-math-errno -fno-trapping-math)
+# The contact law's coefficients (dashpot roots, Coulomb and rolling limits) are rounded to float
+# (src/physics/precision.hpp); ON keeps them in double: the reference the error is measured against.
+option(PDEM_LAW_DOUBLE "Contact-law coefficients in double precision (reference build)" OFF)
+if(PDEM_LAW_DOUBLE)
+  add_compile_definitions(PDEM_LAW_DOUBLE)
+endif()
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   # GCC 12 reports false -Wrestrict overlaps inside std::string concatenation at -O3 (GCC bug
   # 105329, fixed in 13); the code it points at is libstdc++'s own.

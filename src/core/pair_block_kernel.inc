@@ -285,7 +285,7 @@ void evaluate_pair_block(PairBlock& b, double dt) {
       b.lever_i[l] = li;
       b.lever_j[l] = lj;
       const double inv_m = b.inv_m_i[l] + b.inv_m_j[l];
-      b.m_eff[l] = 1.0 / inv_m;  // inf for two kinematic particles: replaced below
+      b.m_eff[l] = LawCoef::quot(1.0, inv_m);  // inf for two kinematic particles: replaced below
       if constexpr (NM == NormalModel::linear_cohesion) {
         const double r_i = b.ri[l], r_j = b.rj[l];
         const double xl = (b.d2[l] + r_i * r_i - r_j * r_j) * (0.5 * inv_dist);
@@ -356,11 +356,12 @@ void evaluate_pair_block(PairBlock& b, double dt) {
     }
 #pragma omp simd
     for (int l = 0; l < nl; ++l) {
-      const double e = b.e_star[l], r = b.r_eff[l];
+      const double e = b.e_star[l];
       // The stored root is a float, as in the scalar law; the force uses the double.
       const double x = b.root[l];
       const double a = b.radius[l];
-      const double load = 4.0 * e * a * a * a / (3.0 * r);
+      // 4 E* a^3 / (3 R*) = 4/3 E* a (c x + delta) at the root (normal_part()); Hertz: c = 0.
+      const double load = 4.0 / 3.0 * e * a * (b.jkr_c[l] * x + b.overlap[l]);
       b.load[l] = load;
       // 4 sqrt(pi gamma E*) a^{3/2} = 2 c E* a x; a Hertz lane has c = 0, so no select is needed
       // (one here keeps the compiler from vectorising the loop).
@@ -433,7 +434,7 @@ void evaluate_pair_block(PairBlock& b, double dt) {
 
     const double a = b.radius[l];
     double fn = b.fnorm[l];
-    const double root_sn_m = std::sqrt(2.0 * b.e_star[l] * a * b.m_eff[l]);
+    const double root_sn_m = LawCoef::sqrt(2.0 * b.e_star[l] * a * b.m_eff[l]);
     if constexpr (NM != NormalModel::hysteretic_spring) fn -= b.damp_n[l] * root_sn_m * vn_d;
 
     const double sx = b.shear[0][l], sy = b.shear[1][l], sz = b.shear[2][l];
@@ -465,13 +466,13 @@ void evaluate_pair_block(PairBlock& b, double dt) {
     const double ct = b.damp_t_n[l] * root_sn_m;
     double ftx = xix * -st - vtdx * ct, fty = xiy * -st - vtdy * ct, ftz = xiz * -st - vtdz * ct;
     const double fcrit = b.mu_s[l] * load;
-    const double ft_len = std::sqrt(ftx * ftx + fty * fty + ftz * ftz);
-    const bool slide = ft_len > fcrit;
-    const double scale = fcrit / (slide ? ft_len : 1.0);
+    const double ft2 = ftx * ftx + fty * fty + ftz * ftz;
+    const bool slide = ft2 > fcrit * fcrit;
+    const double scale = LawCoef::quot(fcrit, LawCoef::sqrt(slide ? ft2 : 1.0));
     ftx = slide ? ftx * scale : ftx;
     fty = slide ? fty * scale : fty;
     ftz = slide ? ftz * scale : ftz;
-    const double inv_st = 1.0 / (st > 0.0 ? st : 1.0);
+    const double inv_st = LawCoef::quot(1.0, st > 0.0 ? st : 1.0);
     const double rx = st > 0.0 ? -ftx * inv_st : 0.0, ry = st > 0.0 ? -fty * inv_st : 0.0,
                  rz = st > 0.0 ? -ftz * inv_st : 0.0;
     b.shear[0][l] = slide ? rx : xix;
@@ -510,12 +511,14 @@ void evaluate_pair_block(PairBlock& b, double dt) {
         const double rix = rigid_j ? wix - wjx : wix, riy = rigid_j ? wiy - wjy : wiy,
                      riz = rigid_j ? wiz - wjz : wiz;
         const double wi2 = rix * rix + riy * riy + riz * riz;
-        const double ci = lesser(tq * li / std::sqrt(wi2 > 0.0 ? wi2 : 1.0), b.in_i[l] * inv_dt);
+        const double ci = lesser(LawCoef::quot(tq * li, LawCoef::sqrt(wi2 > 0.0 ? wi2 : 1.0)),
+                                 b.in_i[l] * inv_dt);
         tix = wi2 > 0.0 ? tix - rix * ci : tix;
         tiy = wi2 > 0.0 ? tiy - riy * ci : tiy;
         tiz = wi2 > 0.0 ? tiz - riz * ci : tiz;
         const double wj2 = wjx * wjx + wjy * wjy + wjz * wjz;
-        const double cj = lesser(tq * lj / std::sqrt(wj2 > 0.0 ? wj2 : 1.0), b.in_j[l] * inv_dt);
+        const double cj = lesser(LawCoef::quot(tq * lj, LawCoef::sqrt(wj2 > 0.0 ? wj2 : 1.0)),
+                                 b.in_j[l] * inv_dt);
         const bool use_j = !rigid_j && wj2 > 0.0;
         tjx = use_j ? tjx - wjx * cj : tjx;
         tjy = use_j ? tjy - wjy * cj : tjy;

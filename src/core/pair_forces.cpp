@@ -132,7 +132,8 @@ void pair_forces_scalar(const Model& m, State& s, std::vector<ContactResult>* ou
         // A kinematic particle (inv_mass 0) does not yield, like a wall: 1/m* = 1/m_i + 1/m_j
         // with 1/m = 0 for it (the mass mean only when both are kinematic; no force moves them).
         const double inv_m = p.inv_mass[i] + p.inv_mass[j];
-        g.m_eff = inv_m > 0.0 ? 1.0 / inv_m : p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
+        g.m_eff = inv_m > 0.0 ? LawCoef::quot(1.0, inv_m)
+                              : p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
         g.inertia_i = p.inertia[i];
         g.inertia_j = p.inertia[j];
         g.omega_i = p.omega[i];

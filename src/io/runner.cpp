@@ -11,6 +11,7 @@
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <type_traits>
 
 #include "core/pair_forces.hpp"
 #include "core/step.hpp"
@@ -18,6 +19,7 @@
 #include "io/particle_csv.hpp"
 #include "io/vtk_writer.hpp"
 #include "pelletdem/version.hpp"
+#include "physics/precision.hpp"
 
 namespace pdem {
 namespace {
@@ -124,6 +126,9 @@ nlohmann::json run_json(const Case& c, const State& s, const RunSummary& r, int 
   j["particle_steps_per_second"] = r.wall_seconds > 0 ? r.particle_steps / r.wall_seconds : 0.0;
   j["threads"] = threads;
   j["pair_kernel"] = pair_kernel_name(PairKernel::block);  // which vector width ran the pairs
+  // The contact law's coefficients: "mixed" (rounded to float, physics/precision.hpp) or "double"
+  // (a build with -DPDEM_LAW_DOUBLE=ON).
+  j["law_precision"] = std::is_same_v<LawCoef, CoefDouble> ? "double" : "mixed";
   j["neighbour_rebuilds"] = s.rebuilds;
   j["skin"] = m.skin;
   j["skin_steps"] = m.skin_steps;

@@ -7,6 +7,7 @@
 #include "physics/contact.hpp"
 #include "physics/jkr.hpp"
 #include "physics/pair_params.hpp"
+#include "physics/precision.hpp"
 
 namespace pdem {
 
@@ -52,7 +53,7 @@ PDEM_HD inline NormalPart normal_part(const ContactGeometry& g, const PairParams
     if (p.gamma <= 0.0) {  // no cohesion: Hertz
       const double a = std::sqrt(g.r_eff * d);
       out.radius = a;
-      out.force = out.load = 4.0 * p.e_star * a * a * a / (3.0 * g.r_eff);
+      out.force = out.load = 4.0 / 3.0 * p.e_star * a * d;  // as hertz_mindlin
       return out;
     }
     // a = x^2 from x^4 - cR x - R delta = 0: Newton from the last step's root (one to three
@@ -64,8 +65,10 @@ PDEM_HD inline NormalPart normal_part(const ContactGeometry& g, const PairParams
     h.root = static_cast<float>(x);
     const double a = x * x;
     out.radius = a;
-    // EDEM: friction "depends on the positive repulsive part of the JKR normal force".
-    out.load = 4.0 * p.e_star * a * a * a / (3.0 * g.r_eff);
+    // EDEM: friction "depends on the positive repulsive part of the JKR normal force",
+    // 4 E* a^3 / (3 R*); at the root a^2 = x^4 = R* (c x + delta), so a^3 / R* = a (c x + delta)
+    // without a division (to the root's tolerance, 1e-10 of a: jkr::root_newton).
+    out.load = 4.0 / 3.0 * p.e_star * a * (c * x + d);
     // F = 4 E* a^3 / (3 R*) - 4 sqrt(pi gamma E*) a^{3/2}, with 4 sqrt(pi gamma E*) = 2 c E*.
     out.force = out.load - 2.0 * c * p.e_star * a * x;
     return out;
@@ -103,7 +106,9 @@ PDEM_HD inline NormalPart normal_part(const ContactGeometry& g, const PairParams
 }
 
 // Evaluate one contact. dt is the time step (tangential spring increment, rolling-torque cap).
-template <NormalModel NM, RollingModel RM>
+// Coef: where the coefficients round to float (physics/precision.hpp); CoefDouble is the
+// double-precision reference.
+template <NormalModel NM, RollingModel RM, class Coef = LawCoef>
 PDEM_HD inline ContactResult contact_law(const ContactGeometry& g, const PairParams& p,
                                          ContactHistory& h, double dt) {
   ContactResult res;
@@ -126,7 +131,7 @@ PDEM_HD inline ContactResult contact_law(const ContactGeometry& g, const PairPar
   // rebound restitution equal e at every speed (SPEC §3).
   double fn = np.force;
   // sqrt(S_n m*), S_n = 2 E* a: both dashpots scale with it (S_t / S_n is a constant of the pair).
-  const double root_sn_m = std::sqrt(2.0 * p.e_star * np.radius * g.m_eff);
+  const double root_sn_m = Coef::sqrt(2.0 * p.e_star * np.radius * g.m_eff);
   if (np.damped) fn -= p.damp_n * root_sn_m * vn_d;
 
   // Mindlin no-slip tangential spring S_t = 8G* a with history rotated into the current tangent
@@ -144,16 +149,16 @@ PDEM_HD inline ContactResult contact_law(const ContactGeometry& g, const PairPar
   // total would give 1.16 mu P at e = 0.05 (where the damped total is negative it cannot go
   // below zero).
   const double fcrit = p.mu_s * np.load;
-  const double ft_len = norm(ft);
-  if (ft_len > fcrit) {
-    ft = ft_len > 0.0 ? ft * (fcrit / ft_len) : Vec3{};
+  const double ft2 = norm2(ft);
+  if (ft2 > fcrit * fcrit) {
+    ft = ft * Coef::quot(fcrit, Coef::sqrt(ft2));
     // Sliding: the spring carries the whole limited force (as LIGGGHTS). Keeping only the
     // limited force minus the dashpot in the spring (LAMMPS) fails with the EDEM dashpot, which
     // grows as sqrt(S_t) while the spring is rescaled as S_t: at the start of a sliding contact
     // the spring then points along the slip and the "friction" pushes the slip on (Chung & Ooi
     // test 6 with e = 0.5 lost 11 % of the Coulomb impulse, a pellet with e = 0.05 81 %).
     // (One division for the three components; the block kernel does the same.)
-    xi = st > 0.0 ? -ft * (1.0 / st) : Vec3{};
+    xi = st > 0.0 ? -ft * Coef::quot(1.0, st) : Vec3{};
   }
   h.shear = xi;
 
@@ -175,11 +180,13 @@ PDEM_HD inline ContactResult contact_law(const ContactGeometry& g, const PairPar
     const double inv_dt = 1.0 / dt;
     const double wi2 = norm2(wi);
     if (wi2 > 0.0)
-      res.torque_i -= wi * lesser(tq * g.lever_i / std::sqrt(wi2), g.inertia_i * inv_dt);
+      res.torque_i -=
+          wi * lesser(Coef::quot(tq * g.lever_i, Coef::sqrt(wi2)), g.inertia_i * inv_dt);
     if (g.inertia_j > 0.0) {
       const double wj2 = norm2(g.omega_j);
       if (wj2 > 0.0)
-        res.torque_j -= g.omega_j * lesser(tq * g.lever_j / std::sqrt(wj2), g.inertia_j * inv_dt);
+        res.torque_j -=
+            g.omega_j * lesser(Coef::quot(tq * g.lever_j, Coef::sqrt(wj2)), g.inertia_j * inv_dt);
     }
   } else if constexpr (RM == RollingModel::rvd) {
     // Relative-velocity-dependent variant (Ai et al. 2011, type A): the torque opposes the
