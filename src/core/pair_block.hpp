@@ -6,7 +6,7 @@
 // (no contraction into FMA: -ffp-contract=off), so its results are the same bits;
 // tests/unit/pair_block_test.cpp checks that for every model combination. Branches become selects
 // over values computed in every lane (where a lane would divide by zero the result is not
-// selected: -fno-trapping-math). The JKR root keeps the scalar law's Newton iteration lane by lane
+// selected: -fno-trapping-math). The JKR root keeps the scalar law's Halley iteration lane by lane
 // (a lane stops at the step where the scalar one stops); the rare lanes that need the closed form
 // get it one by one.
 #pragma once

@@ -299,7 +299,7 @@ void evaluate_pair_block(PairBlock& b, double dt) {
   }
   // Normal part: contact radius, elastic/cohesive force, friction load.
   if constexpr (NM == NormalModel::jkr) {
-    // x = sqrt(a) from x^4 - cR x - R delta = 0 by jkr::root_newton from the last root, lane by
+    // x = sqrt(a) from x^4 - cR x - R delta = 0 by jkr::root_halley from the last root, lane by
     // lane; state 0 iterating, 1 converged, 2 closed form needed. Hertz lanes (gamma 0) are done.
 #pragma omp simd
     for (int l = 0; l < nl; ++l) {
@@ -309,7 +309,7 @@ void evaluate_pair_block(PairBlock& b, double dt) {
       const double on = b.active[l];
       b.state[l] = on * (coh * seeded + (1.0 - coh)) + (1.0 - on);
     }
-    for (int it = 0; it < jkr::k_newton_max; ++it) {
+    for (int it = 0; it < jkr::k_halley_max; ++it) {
       // Lanes still iterating, counted in integers (a floating-point sum over the lanes would be
       // added one lane after the other: its order is kept).
       int pending = 0;
@@ -319,15 +319,18 @@ void evaluate_pair_block(PairBlock& b, double dt) {
         const double x = b.root[l];
         const double x2 = x * x;
         const double df = 4.0 * x2 * x - cr;
-        const double dx = (x2 * x2 - cr * x - rd) / df;  // not used where df <= 0
+        const double f = x2 * x2 - cr * x - rd;
+        const double den = df * df - 6.0 * x2 * f;
+        const double dx = f * df / den;  // not used where df <= 0 or den <= 0
         const double xn = x - dx;
         // The lane's next state as arithmetic on 0/1 flags (exact; the compiler does not
-        // vectorise the same logic written as nested selects): iterating and df > 0: converged
-        // or not; iterating and df <= 0: closed form; otherwise unchanged.
+        // vectorise the same logic written as nested selects): iterating and the step valid
+        // (df > 0, den > 0): converged or not; iterating and not valid: closed form; otherwise
+        // unchanged.
         const double s0 = b.state[l];
-        const double ok = df > 0.0 ? 1.0 : 0.0;
+        const double ok = (df > 0.0 ? 1.0 : 0.0) * (den > 0.0 ? 1.0 : 0.0);
         const double live = s0 == 0.0 ? 1.0 : 0.0;
-        const double conv = std::fabs(dx) <= 1e-5 * xn ? 1.0 : 0.0;
+        const double conv = std::fabs(dx) <= jkr::k_halley_stop * xn ? 1.0 : 0.0;
         b.root[l] = live * ok > 0.0 ? xn : x;
         const double now = ok * conv + (1.0 - ok) * 2.0;
         const double st = live * now + (1.0 - live) * s0;

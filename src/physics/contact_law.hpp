@@ -56,18 +56,18 @@ PDEM_HD inline NormalPart normal_part(const ContactGeometry& g, const PairParams
       out.force = out.load = 4.0 / 3.0 * p.e_star * a * d;  // as hertz_mindlin
       return out;
     }
-    // a = x^2 from x^4 - cR x - R delta = 0: Newton from the last step's root (one to three
+    // a = x^2 from x^4 - cR x - R delta = 0: Halley from the last step's root (one to three
     // steps in a running contact), the closed form for a new contact or a large jump.
     const double c = p.jkr_c;
     const double cr = c * g.r_eff, rd = g.r_eff * d;
-    double x = h.root > 0.0f ? jkr::root_newton(h.root, cr, rd) : 0.0;
+    double x = h.root > 0.0f ? jkr::root_halley(h.root, cr, rd) : 0.0;
     if (x == 0.0) x = jkr::root_closed_form(cr, rd);
     h.root = static_cast<float>(x);
     const double a = x * x;
     out.radius = a;
     // EDEM: friction "depends on the positive repulsive part of the JKR normal force",
     // 4 E* a^3 / (3 R*); at the root a^2 = x^4 = R* (c x + delta), so a^3 / R* = a (c x + delta)
-    // without a division (to the root's tolerance, 1e-10 of a: jkr::root_newton).
+    // without a division (to the root's tolerance: jkr::root_halley).
     out.load = 4.0 / 3.0 * p.e_star * a * (c * x + d);
     // F = 4 E* a^3 / (3 R*) - 4 sqrt(pi gamma E*) a^{3/2}, with 4 sqrt(pi gamma E*) = 2 c E*.
     out.force = out.load - 2.0 * c * p.e_star * a * x;

@@ -59,26 +59,33 @@ PDEM_HD inline double root_closed_form(double cr, double rd) {
   return x;
 }
 
-// Newton steps allowed from a warm start before the closed form takes over.
-inline constexpr int k_newton_max = 6;
+// Steps allowed from a warm start before the closed form takes over.
+inline constexpr int k_halley_max = 6;
+// A step of at most this fraction of x ends the iteration (root_halley()).
+inline constexpr double k_halley_stop = 1e-4;
 
-// The same root by Newton's method from `seed` (> 0), the previous step's root of the same
-// contact. The quartic is convex and increasing on the whole stable branch (x^3 > cR/4, where
-// every root lies), so Newton converges from any seed there, overshooting at most once. The error
-// squares at each step (e' = K e^2, K ~ 1.5/x, ~8/x near the break), so a step that moved x by
-// dx <= 1e-5 x leaves at most 8e-10 x (typically 1e-10 x, and the force is stationary in a at the
-// pull-off): it stops there, one step earlier than a test for convergence to rounding would.
-// Returns 0 when it has not converged in k_newton_max steps or the seed is off the stable branch:
-// take root_closed_form then.
-PDEM_HD inline double root_newton(double seed, double cr, double rd) {
+// The same root by Halley's method from `seed` (> 0), the previous step's root of the same
+// contact: x -= f f' / (f'^2 - f f''/2) with f = x^4 - cR x - R delta, f' = 4x^3 - cR and
+// f'' = 12x^2: one division per step, as in Newton's, but the error cubes at each step
+// (e' = C e^3, C = (f''/2f')^2 - f'''/6f' ~ 1.25 / x^2 on most of the branch, larger near the
+// break) where Newton's only squares, so a contact whose overlap moved by a few percent since
+// the last step converges in two steps instead of three. The quartic is convex and increasing
+// on the whole stable branch (x^3 > cR/4, where every root lies). A step that moved x by
+// dx <= 1e-4 x leaves ~1e-12 x (tests/validation/jkr.cpp: at most a few 1e-11 x), and the force
+// is stationary in a at the pull-off: it stops there.
+// Returns 0 when it has not converged in k_halley_max steps or the seed is off the stable branch
+// (f' <= 0, or the denominator <= 0 far from the root): take root_closed_form then.
+PDEM_HD inline double root_halley(double seed, double cr, double rd) {
   double x = seed;
-  for (int it = 0; it < k_newton_max; ++it) {
+  for (int it = 0; it < k_halley_max; ++it) {
     const double x2 = x * x;
     const double df = 4.0 * x2 * x - cr;
-    if (!(df > 0.0)) return 0.0;
-    const double dx = (x2 * x2 - cr * x - rd) / df;
+    const double f = x2 * x2 - cr * x - rd;
+    const double den = df * df - 6.0 * x2 * f;
+    if (!(df > 0.0) || !(den > 0.0)) return 0.0;
+    const double dx = f * df / den;
     x -= dx;
-    if (std::fabs(dx) <= 1e-5 * x) return x;
+    if (std::fabs(dx) <= k_halley_stop * x) return x;
   }
   return 0.0;
 }

@@ -1,7 +1,7 @@
 // Where the contact law may round to single precision (issue 5: "float where precision allows").
 //
 // The law's geometry (distance, overlap, normal, R*), its state (shear spring and its rotation,
-// JKR's root and Newton steps) and the forces it returns stay in double. The square roots and
+// JKR's root and its Halley steps) and the forces it returns stay in double. The square roots and
 // quotients that only make coefficients and ratios are rounded to float: the dashpots'
 // sqrt(S_n m*), m* = 1 / (1/m_i + 1/m_j), the Coulomb limit's rescaling fcrit / |F_t|, the
 // spring's 1 / S_t after a slip, the rolling torque's mu_r F_n R / |w|. Each is then off by at

@@ -121,11 +121,12 @@ TEST(jkr, contact_radius_round_trip) {
 }
 
 TEST(jkr, warm_started_root_matches_closed_form) {
-  // The law solves x^4 - cR x - R delta = 0 (a = x^2) by Newton from the previous step's root
-  // (kept as a float), the closed form only for a new contact or when Newton has not converged
-  // in k_newton_max steps. Walk delta up from delta_c to 1e4 u and back down in steps of h
-  // max(u, |delta|): the closed form must agree with a long-double reference to 1e-14 relative
-  // (rounding), Newton to its stopping bound 8e-10, and converge unaided for steps up to 0.1.
+  // The law solves x^4 - cR x - R delta = 0 (a = x^2) by Halley's method from the previous
+  // step's root (kept as a float), the closed form only for a new contact or when Halley has
+  // not converged in k_halley_max steps. Walk delta up from delta_c to 1e4 u and back down in
+  // steps of h max(u, |delta|): the closed form must agree with a long-double reference to 1e-14
+  // relative (rounding), the warm start to 1e-10 (jkr.hpp: C dx^3 after a last step of at most
+  // 1e-4 x), and converge unaided for steps up to 0.1.
   struct Params {
     double r, e, g;
   };
@@ -144,7 +145,7 @@ TEST(jkr, warm_started_root_matches_closed_form) {
              d += (down ? -h : h) * std::fmax(u, std::fabs(d))) {
           const double rd = p.r * d;
           const double closed = jkr::root_closed_form(cr, rd);
-          double warm = seed > 0.0f ? jkr::root_newton(seed, cr, rd) : 0.0;
+          double warm = seed > 0.0f ? jkr::root_halley(seed, cr, rd) : 0.0;
           if (warm == 0.0) {
             ++fallbacks;
             warm = closed;
@@ -163,11 +164,11 @@ TEST(jkr, warm_started_root_matches_closed_form) {
           "warm start R %.2g E %.2g gamma %.2g step %.0e: %d solves, %d closed-form, "
           "worst relative error warm %.1e, closed form %.1e\n",
           p.r, p.e, p.g, h, solves, fallbacks, worst_warm, worst_closed);
-      // Newton stops after a step of at most 1e-5 x, which leaves K dx^2 <= 8e-10 x (jkr.hpp);
-      // the closed form is polished to rounding.
-      EXPECT_LT(worst_warm, 1e-9);
+      // The warm start stops after a step of at most 1e-4 x, which leaves C dx^3 (jkr.hpp); the
+      // closed form is polished to rounding.
+      EXPECT_LT(worst_warm, 1e-10);
       EXPECT_LT(worst_closed, 1e-14);
-      EXPECT_LE(fallbacks, 2) << "Newton from the last root must converge for steps up to 0.1";
+      EXPECT_LE(fallbacks, 2) << "Halley from the last root must converge for steps up to 0.1";
     }
   }
 }
