@@ -566,15 +566,20 @@ void rebuild_neighbours(const Model& model, State& s) {
   for (std::size_t i = 0; i < n; ++i) pl.begin[i + 1] += pl.begin[i];
   const std::size_t npair = pl.begin[n];
   pl.j.resize(npair);
+  pl.row.resize(npair);
   pl.history.resize(npair);  // zeroed below, chunk by chunk
 #pragma omp parallel for schedule(static) if (nchunk > 1)
   for (long ch = 0; ch < nchunk; ++ch) {
     const std::vector<std::uint32_t>& buf = bufs[static_cast<std::size_t>(ch)];
     const std::size_t lo = static_cast<std::size_t>(nl * ch / nchunk);
+    const std::size_t hi = static_cast<std::size_t>(nl * (ch + 1) / nchunk);
     const auto len = static_cast<std::ptrdiff_t>(chunk_len[static_cast<std::size_t>(ch)]);
     std::copy(buf.begin(), buf.begin() + len, pl.j.begin() + pl.begin[lo]);
     std::fill(pl.history.begin() + pl.begin[lo], pl.history.begin() + pl.begin[lo] + len,
               ContactHistory{});
+    for (std::size_t i = lo; i < hi; ++i)
+      std::fill(pl.row.begin() + pl.begin[i], pl.row.begin() + pl.begin[i + 1],
+                static_cast<std::uint32_t>(i));
   }
 
   // 3. The pairs crossing chunks (j in a later chunk than i), grouped by j, ascending pair index.

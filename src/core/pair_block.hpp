@@ -19,6 +19,9 @@
 namespace pdem {
 
 inline constexpr int k_block_lanes = 16;
+// The pair loop's vector scan (AVX-512) appends up to 8 lanes at a time: the arrays it fills
+// have room for a block and one more group; lanes past the block wait for the next one.
+inline constexpr int k_fill_lanes = k_block_lanes + 8;
 
 // One block: inputs gathered per lane, outputs written back by the caller. The kernel that runs
 // over it is core/pair_block_kernel.inc.
@@ -26,10 +29,11 @@ struct PairBlock {
   int count = 0;
   // From the pair loop: the pair, its particles, its pair-table entry, the centre distance
   // vector (i - j) and its square. The rest is gathered by the kernel.
-  alignas(64) std::uint32_t pair[k_block_lanes];  // index into the pair list
-  alignas(64) std::uint32_t i[k_block_lanes], j[k_block_lanes], param[k_block_lanes];
-  alignas(64) double dx[k_block_lanes], dy[k_block_lanes], dz[k_block_lanes];
-  alignas(64) double d2[k_block_lanes], dist[k_block_lanes], overlap[k_block_lanes];
+  alignas(64) std::uint32_t pair[k_fill_lanes];  // index into the pair list
+  alignas(64) std::uint32_t i[k_fill_lanes], j[k_fill_lanes], param[k_block_lanes];
+  alignas(64) double dx[k_fill_lanes], dy[k_fill_lanes], dz[k_fill_lanes];
+  alignas(64) double d2[k_fill_lanes];
+  alignas(64) double dist[k_block_lanes], overlap[k_block_lanes];
   // 1 where the contact is on (0: it separated or broke: memory and result cleared); 1 where the
   // surfaces have met (the contact memory's k_touching).
   alignas(64) double active[k_block_lanes], touching[k_block_lanes];

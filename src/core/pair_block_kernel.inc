@@ -698,6 +698,95 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
       }
       b.count = count;
     };
+#if PDEM_PAIR_AVX512
+    // The same rows eight candidates at a time (AVX-512): the pair's particles from the pair
+    // list's row and partner arrays, positions, radii and memory flags gathered, the same
+    // operations as rows() lane by lane, and the pairs kept compressed onto the block's next
+    // lanes in candidate order: the block gets the same lanes in the same order. Steps with
+    // removed particles take rows() (they clear pairs one by one).
+    const std::uint32_t* row_of = pl.row.data();
+    const bool vector_scan = !any_removed && pl.row.size() == pl.j.size() &&
+                             3 * static_cast<std::uint64_t>(n) < (1ull << 31);
+    static_assert(sizeof(ContactHistory) % sizeof(std::int32_t) == 0);
+    auto scan = [&](auto mask_c, std::uint32_t i0, std::uint32_t i1) {
+      constexpr int k_mask = decltype(mask_c)::value;
+      const double* px = &pos[0].x;
+      const __m512d zero = _mm512_setzero_pd();
+      const __m512d tol = _mm512_set1_pd(1.0 + 1e-14);
+      const __m256i iota = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+      constexpr int hstride = static_cast<int>(sizeof(ContactHistory) / sizeof(std::int32_t));
+      const __m256i hidx = _mm256_mullo_epi32(iota, _mm256_set1_epi32(hstride));
+      // d > l/2 ? d - l : (d < -l/2 ? d + l : d), as rows()' wrap().
+      auto wrap = [&](__m512d d, double l) {
+        const __m512d lv = _mm512_set1_pd(l);
+        const __mmask8 hi = _mm512_cmp_pd_mask(d, _mm512_set1_pd(0.5 * l), _CMP_GT_OQ);
+        const __mmask8 lo = _mm512_cmp_pd_mask(d, _mm512_set1_pd(-0.5 * l), _CMP_LT_OQ);
+        const __m512d up = _mm512_mask_add_pd(d, lo, d, lv);
+        return _mm512_mask_sub_pd(up, hi, d, lv);
+      };
+      int count = b.count;
+      const std::uint32_t k_end = row_begin[i1];
+      for (std::uint32_t k = row_begin[i0]; k < k_end; k += 8) {
+        const std::uint32_t left = k_end - k;
+        const __mmask8 live = left >= 8 ? __mmask8(0xff) : __mmask8((1u << left) - 1u);
+        const __m256i kv = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(k)), iota);
+        const __m256i jv = _mm256_maskz_loadu_epi32(live, partner + k);
+        const __m256i iv = _mm256_maskz_loadu_epi32(live, row_of + k);
+        const __m256i j3 = _mm256_add_epi32(jv, _mm256_add_epi32(jv, jv));
+        const __m256i i3 = _mm256_add_epi32(iv, _mm256_add_epi32(iv, iv));
+        __m512d dx = _mm512_sub_pd(_mm512_mask_i32gather_pd(zero, live, i3, px, 8),
+                                   _mm512_mask_i32gather_pd(zero, live, j3, px, 8));
+        __m512d dy = _mm512_sub_pd(_mm512_mask_i32gather_pd(zero, live, i3, px + 1, 8),
+                                   _mm512_mask_i32gather_pd(zero, live, j3, px + 1, 8));
+        __m512d dz = _mm512_sub_pd(_mm512_mask_i32gather_pd(zero, live, i3, px + 2, 8),
+                                   _mm512_mask_i32gather_pd(zero, live, j3, px + 2, 8));
+        if constexpr ((k_mask & 1) != 0) dx = wrap(dx, len.x);
+        if constexpr ((k_mask & 2) != 0) dy = wrap(dy, len.y);
+        if constexpr ((k_mask & 4) != 0) dz = wrap(dz, len.z);
+        const __m512d d2 = _mm512_add_pd(
+            _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
+        const __m512d reach = _mm512_add_pd(_mm512_mask_i32gather_pd(zero, live, iv, radius, 8),
+                                            _mm512_mask_i32gather_pd(zero, live, jv, radius, 8));
+        const __mmask8 far =
+            _mm512_cmp_pd_mask(d2, _mm512_mul_pd(_mm512_mul_pd(reach, reach), tol), _CMP_GT_OQ);
+        const __m256i fl = _mm256_mmask_i32gather_epi32(
+            _mm256_setzero_si256(), live, hidx, reinterpret_cast<const int*>(&history[k].flags), 4);
+        const __mmask8 held = _mm256_test_epi32_mask(fl, fl);
+        const __mmask8 keep = live & (held | static_cast<__mmask8>(~far));
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.pair + count),
+                            _mm256_maskz_compress_epi32(keep, kv));
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.i + count),
+                            _mm256_maskz_compress_epi32(keep, iv));
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.j + count),
+                            _mm256_maskz_compress_epi32(keep, jv));
+        _mm512_storeu_pd(b.dx + count, _mm512_maskz_compress_pd(keep, dx));
+        _mm512_storeu_pd(b.dy + count, _mm512_maskz_compress_pd(keep, dy));
+        _mm512_storeu_pd(b.dz + count, _mm512_maskz_compress_pd(keep, dz));
+        _mm512_storeu_pd(b.d2 + count, _mm512_maskz_compress_pd(keep, d2));
+        count += __builtin_popcount(keep);
+        if (count >= k_block_lanes) {
+          for (int l = 0; l < k_block_lanes; ++l)
+            b.param[l] = material[b.i[l]] * nmat + material[b.j[l]];
+          b.count = k_block_lanes;
+          flush();
+          // The lanes past the block start the next one.
+          count -= k_block_lanes;
+          _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.pair),
+                              _mm256_loadu_si256(reinterpret_cast<const __m256i*>(b.pair + 16)));
+          _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.i),
+                              _mm256_loadu_si256(reinterpret_cast<const __m256i*>(b.i + 16)));
+          _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.j),
+                              _mm256_loadu_si256(reinterpret_cast<const __m256i*>(b.j + 16)));
+          _mm512_storeu_pd(b.dx, _mm512_loadu_pd(b.dx + 16));
+          _mm512_storeu_pd(b.dy, _mm512_loadu_pd(b.dy + 16));
+          _mm512_storeu_pd(b.dz, _mm512_loadu_pd(b.dz + 16));
+          _mm512_storeu_pd(b.d2, _mm512_loadu_pd(b.d2 + 16));
+        }
+      }
+      for (int l = 0; l < count; ++l) b.param[l] = material[b.i[l]] * nmat + material[b.j[l]];
+      b.count = count;
+    };
+#endif
     const int mask = (m.periodic[0] ? 1 : 0) | (m.periodic[1] ? 2 : 0) | (m.periodic[2] ? 4 : 0);
     // This thread's chunks (thread_share(): the same particles as in the other phases).
     const ParticleShare share = thread_share(s, omp_get_thread_num(), omp_get_num_threads());
@@ -707,6 +796,38 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
     for (std::uint32_t c = c_first; c < c_last; ++c) {
       const auto i0 = c * pl.chunk;
       end = std::min(n, i0 + pl.chunk);
+#if PDEM_PAIR_AVX512
+      if (vector_scan) {
+        switch (mask) {
+          case 0:
+            scan(std::integral_constant<int, 0>{}, i0, end);
+            break;
+          case 1:
+            scan(std::integral_constant<int, 1>{}, i0, end);
+            break;
+          case 2:
+            scan(std::integral_constant<int, 2>{}, i0, end);
+            break;
+          case 3:
+            scan(std::integral_constant<int, 3>{}, i0, end);
+            break;
+          case 4:
+            scan(std::integral_constant<int, 4>{}, i0, end);
+            break;
+          case 5:
+            scan(std::integral_constant<int, 5>{}, i0, end);
+            break;
+          case 6:
+            scan(std::integral_constant<int, 6>{}, i0, end);
+            break;
+          default:
+            scan(std::integral_constant<int, 7>{}, i0, end);
+            break;
+        }
+        if (b.count > 0) flush();
+        continue;
+      }
+#endif
       switch (mask) {
         case 0:
           rows(std::integral_constant<int, 0>{}, i0, end);

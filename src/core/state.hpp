@@ -37,6 +37,7 @@ struct DeferredForce {
 struct PairList {
   std::vector<std::uint32_t> begin;        // (n + 1) first pair of particle i
   std::vector<std::uint32_t> j;            // (npair) partner of the pair
+  std::vector<std::uint32_t> row;          // (npair) the pair's particle i (its row)
   std::vector<ContactHistory> history;     // (npair)
   std::vector<DeferredForce> deferred;     // (ncross) one slot per pair crossing chunks
   std::vector<std::uint32_t> cross_off;    // (n) slot of a row's crossing pair minus its index

@@ -433,8 +433,9 @@ std::size_t engine_bytes(const State& s) {
 #undef PDEM_BYTES
   b += s.p.spare_bytes() + bytes_of(s.bodies);
   const PairList& pl = s.pairs;
-  b += bytes_of(pl.begin) + bytes_of(pl.j) + bytes_of(pl.history) + bytes_of(pl.deferred) +
-       bytes_of(pl.cross_begin) + bytes_of(pl.cross_slot) + bytes_of(pl.cross_off);
+  b += bytes_of(pl.begin) + bytes_of(pl.j) + bytes_of(pl.row) + bytes_of(pl.history) +
+       bytes_of(pl.deferred) + bytes_of(pl.cross_begin) + bytes_of(pl.cross_slot) +
+       bytes_of(pl.cross_off);
   b += bytes_of(s.walls.begin) + bytes_of(s.walls.elem) + bytes_of(s.walls.history);
   b += bytes_of(s.grid.first) + bytes_of(s.grid.last) + bytes_of(s.grid.occupied);
   b += bytes_of(s.scratch_new_index) + bytes_of(s.scratch_order) + bytes_of(s.scratch_sort) +

@@ -135,7 +135,9 @@ Coverage compare(NormalModel nm, RollingModel rm, bool periodic, std::uint32_t s
     s.p.torque[i] = d.vec(1e-5);
     s.p.vel_pred[i] = s.p.vel[i] + d.vec(0.01);
     s.p.omega_pred[i] = s.p.omega[i] + d.vec(1.0);
-    if (d.u() < 0.02) {
+    // Half the seeds with removed particles (the pair loop's scalar scan), half without (the
+    // vector scan where the CPU has AVX-512).
+    if (d.u() < 0.02 && (seed / 2) % 2 == 1) {
       s.p.flags[i] |= k_removed;  // as drift_and_sense() does
       s.removed_pending += 1;
     }
@@ -150,6 +152,7 @@ Coverage compare(NormalModel nm, RollingModel rm, bool periodic, std::uint32_t s
       const double reach = s.p.radius[i] + s.p.radius[j] + 1e-3;
       if (norm2(m.min_image(s.p.pos[i] - s.p.pos[j])) > reach * reach) continue;
       pl.j.push_back(j);
+      pl.row.push_back(i);
       pl.history.push_back(d.u() < 0.6 ? d.memory(nm) : ContactHistory{});  // running, or new
     }
   }
