@@ -702,11 +702,14 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
     // The same rows eight candidates at a time (AVX-512): the pair's particles from the pair
     // list's row and partner arrays, positions, radii and memory flags gathered, the same
     // operations as rows() lane by lane, and the pairs kept compressed onto the block's next
-    // lanes in candidate order: the block gets the same lanes in the same order. Steps with
-    // removed particles take rows() (they clear pairs one by one).
+    // lanes in candidate order: the block gets the same lanes in the same order. On steps with
+    // removed particles (collected or lost since the rebuild) the kept lanes are checked one by
+    // one, and the pairs of a removed particle cleared, as rows() does. (A stage of 4 or 16
+    // blocks between the scan and the law, to overlap the scan's gathers, made the scan 15-25 %
+    // faster and the law's loads as much slower: not kept.)
     const std::uint32_t* row_of = pl.row.data();
-    const bool vector_scan = !any_removed && pl.row.size() == pl.j.size() &&
-                             3 * static_cast<std::uint64_t>(n) < (1ull << 31);
+    const bool vector_scan =
+        pl.row.size() == pl.j.size() && 3 * static_cast<std::uint64_t>(n) < (1ull << 31);
     static_assert(sizeof(ContactHistory) % sizeof(std::int32_t) == 0);
     auto scan = [&](auto mask_c, std::uint32_t i0, std::uint32_t i1) {
       constexpr int k_mask = decltype(mask_c)::value;
@@ -752,7 +755,19 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
         const __m256i fl = _mm256_mmask_i32gather_epi32(
             _mm256_setzero_si256(), live, hidx, reinterpret_cast<const int*>(&history[k].flags), 4);
         const __mmask8 held = _mm256_test_epi32_mask(fl, fl);
-        const __mmask8 keep = live & (held | static_cast<__mmask8>(~far));
+        __mmask8 keep = live & (held | static_cast<__mmask8>(~far));
+        if (any_removed) {
+          alignas(32) std::uint32_t li[8], lj[8];
+          _mm256_store_si256(reinterpret_cast<__m256i*>(li), iv);
+          _mm256_store_si256(reinterpret_cast<__m256i*>(lj), jv);
+          for (unsigned rest = keep; rest != 0; rest &= rest - 1) {
+            const int l = __builtin_ctz(rest);
+            if ((pflags[li[l]] | pflags[lj[l]]) & k_removed) {
+              clear_pair(pl, li[l], lj[l], k + static_cast<std::uint32_t>(l), end, out);
+              keep = static_cast<__mmask8>(keep & ~(1u << l));
+            }
+          }
+        }
         _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.pair + count),
                             _mm256_maskz_compress_epi32(keep, kv));
         _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.i + count),

@@ -135,8 +135,8 @@ Coverage compare(NormalModel nm, RollingModel rm, bool periodic, std::uint32_t s
     s.p.torque[i] = d.vec(1e-5);
     s.p.vel_pred[i] = s.p.vel[i] + d.vec(0.01);
     s.p.omega_pred[i] = s.p.omega[i] + d.vec(1.0);
-    // Half the seeds with removed particles (the pair loop's scalar scan), half without (the
-    // vector scan where the CPU has AVX-512).
+    // Half the seeds with removed particles (their pairs cleared as the scan finds them), half
+    // without.
     if (d.u() < 0.02 && (seed / 2) % 2 == 1) {
       s.p.flags[i] |= k_removed;  // as drift_and_sense() does
       s.removed_pending += 1;
