@@ -727,6 +727,10 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
         const __m512d up = _mm512_mask_add_pd(d, lo, d, lv);
         return _mm512_mask_sub_pd(up, hi, d, lv);
       };
+      // The pair-table entries of the block's first `lanes` lanes (rows() sets them as it goes).
+      auto set_params = [&](int lanes) {
+        for (int l = 0; l < lanes; ++l) b.param[l] = material[b.i[l]] * nmat + material[b.j[l]];
+      };
       int count = b.count;
       const std::uint32_t k_end = row_begin[i1];
       for (std::uint32_t k = row_begin[i0]; k < k_end; k += 8) {
@@ -780,25 +784,27 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
         _mm512_storeu_pd(b.d2 + count, _mm512_maskz_compress_pd(keep, d2));
         count += __builtin_popcount(keep);
         if (count >= k_block_lanes) {
-          for (int l = 0; l < k_block_lanes; ++l)
-            b.param[l] = material[b.i[l]] * nmat + material[b.j[l]];
+          set_params(k_block_lanes);
           b.count = k_block_lanes;
           flush();
           // The lanes past the block start the next one.
           count -= k_block_lanes;
-          _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.pair),
-                              _mm256_loadu_si256(reinterpret_cast<const __m256i*>(b.pair + 16)));
-          _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.i),
-                              _mm256_loadu_si256(reinterpret_cast<const __m256i*>(b.i + 16)));
-          _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.j),
-                              _mm256_loadu_si256(reinterpret_cast<const __m256i*>(b.j + 16)));
-          _mm512_storeu_pd(b.dx, _mm512_loadu_pd(b.dx + 16));
-          _mm512_storeu_pd(b.dy, _mm512_loadu_pd(b.dy + 16));
-          _mm512_storeu_pd(b.dz, _mm512_loadu_pd(b.dz + 16));
-          _mm512_storeu_pd(b.d2, _mm512_loadu_pd(b.d2 + 16));
+          _mm256_storeu_si256(
+              reinterpret_cast<__m256i*>(b.pair),
+              _mm256_loadu_si256(reinterpret_cast<const __m256i*>(b.pair + k_block_lanes)));
+          _mm256_storeu_si256(
+              reinterpret_cast<__m256i*>(b.i),
+              _mm256_loadu_si256(reinterpret_cast<const __m256i*>(b.i + k_block_lanes)));
+          _mm256_storeu_si256(
+              reinterpret_cast<__m256i*>(b.j),
+              _mm256_loadu_si256(reinterpret_cast<const __m256i*>(b.j + k_block_lanes)));
+          _mm512_storeu_pd(b.dx, _mm512_loadu_pd(b.dx + k_block_lanes));
+          _mm512_storeu_pd(b.dy, _mm512_loadu_pd(b.dy + k_block_lanes));
+          _mm512_storeu_pd(b.dz, _mm512_loadu_pd(b.dz + k_block_lanes));
+          _mm512_storeu_pd(b.d2, _mm512_loadu_pd(b.d2 + k_block_lanes));
         }
       }
-      for (int l = 0; l < count; ++l) b.param[l] = material[b.i[l]] * nmat + material[b.j[l]];
+      set_params(count);
       b.count = count;
     };
 #endif
