@@ -13,7 +13,8 @@
 //
 // Usage: bench_settled_bed [--n N[,N...]]... [--threads T[,T...]] [--steps M] [--reps R]
 //        [--warmup W] [--json FILE] [--settle-time S] [--settle-vrms V] [--layers L]
-//        [--skin-factor F] [--skin-steps S] [--settle-skin-factor F] [--dt-factor F] [--seed K]
+//        [--skin-factor F] [--skin-steps S] [--skin-check C] [--settle-skin-factor F] [--dt-factor
+//        F] [--seed K]
 //        [--psd FILE]
 #include <omp.h>
 
@@ -53,6 +54,7 @@ struct Options {
   int layers = 12;                  // lattice layers before settling (sets the bed depth)
   double skin_factor = 0.1;         // base skin as a fraction of r_min
   double skin_steps = 30.0;         // flow-tuned skin shares, as a case file's default
+  bool skin_check_local = true;     // simulation.skin_check = "local" (the default) or "global"
   double settle_skin_factor = 0.5;  // skin while settling (fewer rebuilds in the fall), of r_min
   double dt_factor = 0.25;          // dt as a fraction of the Rayleigh time of the smallest pellet
   std::uint64_t seed = 20240601;
@@ -115,6 +117,7 @@ Options parse_args(int argc, char** argv) {
           "  --skin-steps S     skin shares that last S steps at each particle's speed relative\n"
           "                     to the mean flow, capped at r_max/4, as a case file's\n"
           "                     simulation.skin_steps (default 30; 0: every particle gets skin/2)\n"
+          "  --skin-check C     local (the default) or global, as simulation.skin_check\n"
           "  --settle-skin-factor F  skin while settling, of r_min (default 0.5)\n"
           "  --dt-factor F      time step as a fraction of the Rayleigh time (default 0.25)\n"
           "  --seed K           size and jitter seed\n"
@@ -144,6 +147,9 @@ Options parse_args(int argc, char** argv) {
       o.skin_factor = parse_positive(a, v);
     } else if (a == "--skin-steps") {
       o.skin_steps = v == "0" ? 0.0 : parse_positive(a, v);
+    } else if (a == "--skin-check") {
+      if (v != "local" && v != "global") usage_error("--skin-check takes local or global");
+      o.skin_check_local = v == "local";
     } else if (a == "--settle-skin-factor") {
       o.settle_skin_factor = parse_positive(a, v);
     } else if (a == "--dt-factor") {
@@ -237,6 +243,7 @@ pdem::Model make_model(const Box& box, double lattice_height, double skin_factor
   m.skin = pdem::effective_skin(m, r_max);
   // The case file's defaults (io/case_file.cpp): shares for skin_steps steps, capped at r_max/4.
   m.skin_steps = o.skin_steps;
+  m.skin_check_local = o.skin_check_local;
   m.skin_cap = std::max(0.5 * m.skin, 0.25 * r_max);
   m.seed = 0;
   return m;
@@ -565,6 +572,7 @@ int main(int argc, char** argv) {
     j["dt_factor"] = o.dt_factor;
     j["skin_factor"] = o.skin_factor;
     j["skin_steps"] = o.skin_steps;
+    j["skin_check"] = o.skin_check_local ? "local" : "global";
     j["settle_skin_factor"] = o.settle_skin_factor;
     j["layers"] = o.layers;
     j["load_average_start"] = load_start;

@@ -62,6 +62,10 @@ struct Model {
   // (0: skin / 2 for all); see rebuild_neighbours().
   double skin_steps = 0.0;
   double skin_cap = 0.0;  // m, the largest share one particle may get
+  // When a particle has left its pair share, the lists may still hold: kick_drift_sense() looks
+  // at the cells around the few that did and rebuilds only when one of them touches a particle
+  // it is not listed with (false: every such move rebuilds, the classic Verlet test).
+  bool skin_check_local = true;
   std::uint64_t seed = 0;
   OutputSpec output;
   ScreenInfo screen;  // filled by the roller-screen builder

@@ -137,6 +137,11 @@ struct State {
   std::vector<double> skin_half;     // (n) pairs: how far a particle may move relative to the flow
   std::vector<double> wall_half;     // (n) walls: how far it may move
   std::vector<double> scratch_skin;  // (2n) both before the sort
+  double list_rmax = 0.0;            // m, largest radius at the rebuild
+  // (threads)(*) particles past their pair share, and past their wall share, this step (found
+  // by the drift pass)
+  std::vector<std::vector<std::uint32_t>> scratch_past, scratch_past_walls;
+  std::int64_t lists_kept = 0;  // steps on which particles had left their shares, lists held
   OldLists old_lists;
   std::vector<std::vector<std::uint32_t>> scratch_rows;        // (nchunk)(*) pair rows being built
   std::vector<std::vector<std::uint32_t>> scratch_wall_cands;  // (nelem)(*) rebuild: candidates

@@ -241,9 +241,9 @@ void take_sensed(const Model& m, State& s) {
 // In one pass over the particles: the first half-kick, which also predicts the velocities at the
 // coming force evaluation's time for the dashpots (half a step on from the half-step velocities
 // with the same force); the drift, wrapped on periodic axes; the skin test at the new positions
-// (past_skin()). Then the domain and the sinks take the particles they hold: lost (left the
-// domain) or collected (centre inside a sink box), recorded in id order. True when the neighbour
-// lists must be rebuilt for the particles' moves.
+// (neighbour.hpp; the lists may still hold, lists_hold()). Then the domain and the sinks take the
+// particles they hold: lost (left the domain) or collected (centre inside a sink box), recorded in
+// id order. True when the neighbour lists must be rebuilt for the particles' moves.
 bool kick_drift_sense(const Model& m, State& s) {
   Particles& p = s.p;
   const long n = static_cast<long>(p.size());
@@ -258,9 +258,17 @@ bool kick_drift_sense(const Model& m, State& s) {
   const Vec3 carried = s.skin_frame_velocity * (t_next - s.rebuild_time);
   const bool per = m.any_periodic();
   int any = 0, moved = 0;
-#pragma omp parallel reduction(| : any, moved) if (n > k_parallel_min)
+  double d2max = 0.0;  // the farthest move relative to the flow, squared
+  const auto nthr = static_cast<std::size_t>(std::max(1, omp_get_max_threads()));
+  s.scratch_past.resize(nthr);
+  s.scratch_past_walls.resize(nthr);
+  for (auto& v : s.scratch_past) v.clear();
+  for (auto& v : s.scratch_past_walls) v.clear();
+#pragma omp parallel reduction(| : any, moved) reduction(max : d2max) if (n > k_parallel_min)
   {
     const ParticleShare share = thread_share(s, omp_get_thread_num(), omp_get_num_threads());
+    auto& past = s.scratch_past[static_cast<std::size_t>(omp_get_thread_num())];
+    auto& past_w = s.scratch_past_walls[static_cast<std::size_t>(omp_get_thread_num())];
     for (std::size_t i = share.first; i < share.last; ++i) {
       const Vec3 dv = p.force[i] * (h * p.inv_mass[i]);
       const Vec3 dw = p.torque[i] * (h * p.inv_inertia[i]);
@@ -272,12 +280,30 @@ bool kick_drift_sense(const Model& m, State& s) {
       where[i] = 0;
       if (!(p.flags[i] & k_removed)) where[i] = drift_one(m, p.pos[i], v);
       any |= where[i] != 0;
-      if (test)
-        moved |= past_skin(m, per, p.pos[i], p.pos_at_rebuild[i], carried, lim[i], lim_w[i]);
+      if (test) {
+        Vec3 d = p.pos[i] - p.pos_at_rebuild[i];
+        if (per) d = m.min_image(d);
+        const double e2 = norm2(d - carried);
+        d2max = std::max(d2max, e2);
+        if (e2 > lim[i] * lim[i]) {
+          moved = 1;
+          past.push_back(static_cast<std::uint32_t>(i));
+        }
+        if (norm2(d) > lim_w[i] * lim_w[i]) {
+          moved = 1;
+          past_w.push_back(static_cast<std::uint32_t>(i));
+        }
+      }
     }
   }
   if (any) take_sensed(m, s);
-  return moved != 0 || !test;
+  if (!test) return true;
+  if (!moved) return false;
+  if (m.skin_check_local && lists_hold(m, s, carried, std::sqrt(d2max))) {
+    s.lists_kept += 1;
+    return false;
+  }
+  return true;
 }
 
 // Factories insert their batch: the mass owed by the rate, class by class so that every class's

@@ -239,6 +239,10 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
   const double skin_given = sim.positive("skin", 0.0, true);
   const double skin_steps = sim.positive("skin_steps", 30.0, true);
   const double skin_cap_given = sim.positive("skin_cap", 0.0, true);
+  const std::string skin_check = sim.string("skin_check", "local");
+  if (skin_check != "local" && skin_check != "global")
+    sim.fail("skin_check", "unknown skin check \"" + skin_check + "\"",
+             "use \"local\" (the default) or \"global\"");
   sim.finish();
 
   // [domain] (a screen builds its own)
@@ -460,6 +464,7 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
   m.skin = skin_given > 0.0 ? skin_given : 0.2 * (rmin > 0.0 ? rmin : 1e-3);
   m.skin = std::max(m.skin, 1.2 * max_attached_gap(m, rmax));
   m.skin_steps = skin_steps;
+  m.skin_check_local = skin_check == "local";
   // A fast particle's share of the skin: by default a quarter of the largest radius (it widens the
   // cells, and so every particle's candidates, by twice that), at least the least share.
   m.skin_cap = std::max(0.5 * m.skin, skin_cap_given > 0.0 ? skin_cap_given : 0.25 * rmax);

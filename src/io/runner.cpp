@@ -132,6 +132,8 @@ nlohmann::json run_json(const Case& c, const State& s, const RunSummary& r, int 
   j["neighbour_rebuilds"] = s.rebuilds;
   j["skin"] = m.skin;
   j["skin_steps"] = m.skin_steps;
+  j["skin_check"] = m.skin_check_local ? "local" : "global";
+  j["lists_kept"] = s.lists_kept;
   j["engine_bytes"] = engine_bytes(s);
   {  // the physics as the case gave it, for the report and for whoever reruns it
     nlohmann::json mats = nlohmann::json::array(), inter = nlohmann::json::array();

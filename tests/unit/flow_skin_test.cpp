@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <random>
 
 #include "core/neighbour.hpp"
@@ -15,6 +16,7 @@ namespace {
 
 struct GasRun {
   std::int64_t rebuilds = 0;
+  std::int64_t kept = 0;  // steps on which particles had left their shares and the lists held
   std::int64_t pair_contacts = 0;  // overlapping pairs seen over all steps
   std::int64_t wall_contacts = 0;
   std::int64_t missed = 0;  // contacts not in the lists (must stay 0)
@@ -24,8 +26,8 @@ struct GasRun {
 // 400 pellets of 3-10 mm in a 0.12 m periodic square over a floor, thrown at up to 4 m/s: the
 // falling feed and the bed of a screen in one box. Every step, every overlapping pair must be in
 // the half list and every particle touching the floor must list it. `drift` is added to every
-// particle's velocity: the same gas carried along as a whole.
-GasRun run_gas(double skin_steps, Vec3 drift = {}) {
+// particle's velocity: the same gas carried along as a whole. `local`: Model::skin_check_local.
+GasRun run_gas(double skin_steps, Vec3 drift = {}, bool local = true) {
   Model m = make_model({pellet_material(), steel_material()},
                        Interaction{0.3, 0.5, 0.0, 0.0, 0.0, 0.0, 1.0});
   m.domain_min = Vec3{0.0, 0.0, -0.01};
@@ -37,6 +39,7 @@ GasRun run_gas(double skin_steps, Vec3 drift = {}) {
   m.skin = 6e-4;
   m.skin_steps = skin_steps;
   m.skin_cap = 2.5e-3;  // a quarter of the largest radius, as a case file sets it
+  m.skin_check_local = local;
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   State s;
@@ -82,6 +85,7 @@ GasRun run_gas(double skin_steps, Vec3 drift = {}) {
     }
   }
   out.rebuilds = s.rebuilds;
+  out.kept = s.lists_kept;
   return out;
 }
 
@@ -155,6 +159,63 @@ TEST(FlowSkin, NoContactMissedAndFewerRebuilds) {
   // share of 15 steps of travel, capped at 2.5 mm, lasts about 15: at least twice fewer rebuilds.
   EXPECT_LT(2 * tuned.rebuilds, fixed.rebuilds)
       << "tuned " << tuned.rebuilds << " fixed " << fixed.rebuilds;
+}
+
+// When particles have left their shares, the lists often still hold: the cells around each such
+// particle hold no unlisted partner it touches (lists_hold()). The same gas with and without that
+// look: no contact missed by either (checked against brute force at every step, the floor too),
+// and the look spares rebuilds.
+TEST(FlowSkin, LocalCheckSparesRebuildsAndMissesNothing) {
+  for (const double steps : {0.0, 15.0}) {
+    const GasRun global = run_gas(steps, {}, false);
+    const GasRun local = run_gas(steps, {}, true);
+    EXPECT_GT(local.pair_contacts, 1000);
+    EXPECT_GT(local.wall_contacts, 1000);
+    EXPECT_EQ(global.missed, 0);
+    EXPECT_EQ(local.missed, 0);
+    EXPECT_EQ(global.kept, 0);
+    EXPECT_GT(local.kept, 0);
+    EXPECT_LT(local.rebuilds, global.rebuilds)
+        << "skin_steps " << steps << ": local " << local.rebuilds << " global " << global.rebuilds;
+    std::printf("skin_steps %g: rebuilds global %lld local %lld (lists kept on %lld steps)\n",
+                steps, static_cast<long long>(global.rebuilds),
+                static_cast<long long>(local.rebuilds), static_cast<long long>(local.kept));
+  }
+}
+
+// lists_hold() itself, on three pellets at rest (shares of skin / 2 = 0.3 mm): A touches C
+// (listed) and is 1 mm from B (unlisted). A moved past its share toward B stays clear of it: the
+// lists hold; moved into B: they do not; moved into C, whose pair is listed: they hold; moved
+// farther than two cells: they do not (a particle out of the cells looked at could reach it).
+TEST(FlowSkin, ListsHoldExactlyWhileNoUnlistedPairTouches) {
+  Model m = make_model({pellet_material()}, Interaction{0.3, 0.5, 0.0, 0.0, 0.0, 0.0, 1.0});
+  m.domain_min = Vec3{0.0, 0.0, 0.0};
+  m.domain_max = Vec3{0.3, 0.3, 0.3};
+  m.gravity = Vec3{};
+  m.dt = 2e-5;
+  m.skin = 6e-4;
+  const double r = 0.005;
+  const Vec3 xa{0.15, 0.15, 0.15};
+  State s;
+  add_particle(m, s, ParticleInit{0, r, xa, {}, {}, false, -1});                             // A
+  add_particle(m, s, ParticleInit{0, r, xa + Vec3{2 * r + 1e-3, 0, 0}, {}, {}, false, -1});  // B
+  add_particle(m, s, ParticleInit{0, r, xa - Vec3{2 * r - 1e-5, 0, 0}, {}, {}, false, -1});  // C
+  initialize(m, s);
+  ASSERT_EQ(s.pairs.j.size(), 1u);  // A-C only
+  const std::uint32_t a = static_cast<std::uint32_t>(index_of(s, 0));
+  s.scratch_past.assign(1, {a});
+  s.scratch_past_walls.assign(1, {});
+  auto hold_after = [&](const Vec3& move) {
+    s.p.pos[a] = xa + move;
+    return lists_hold(m, s, Vec3{}, norm(move));
+  };
+  EXPECT_TRUE(hold_after({6e-4, 0, 0}));      // 0.4 mm from B
+  EXPECT_FALSE(hold_after({1.05e-3, 0, 0}));  // into B by 0.05 mm
+  EXPECT_TRUE(hold_after({-6e-4, 0, 0}));     // deeper into C
+  EXPECT_TRUE(hold_after({0, 5e-3, 0}));      // 5 mm aside
+  const double cell = 1.0 / s.grid.inv_cell[0];
+  EXPECT_FALSE(hold_after({0, 0.8 * cell, 0}));  // 0.8 cells: then 2r + 1.6 cells > 2 cells
+  s.p.pos[a] = xa;
 }
 
 // The pair shares are sized on each particle's speed relative to the mean flow and checked
