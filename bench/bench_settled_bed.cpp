@@ -411,7 +411,9 @@ Run time_once(const Bed& bed, int threads, const Options& o) {
   const std::int64_t rebuilds0 = s.rebuilds;
   const double cpu0 = process_cpu_seconds();
   const auto t0 = std::chrono::steady_clock::now();
-  for (long k = 0; k < o.steps; ++k) pdem::step(bed.model, s);
+  // As a run steps (io/runner.cpp): each second half-kick joined to the next step's first pass.
+  for (long k = 0; k < o.steps; ++k) pdem::step(bed.model, s, /*defer_kick=*/true);
+  pdem::finish_step(bed.model, s);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double cpu = process_cpu_seconds() - cpu0;
   Run r;

@@ -118,6 +118,8 @@ struct State {
   std::uint32_t next_id = 0;
   std::int64_t rebuilds = 0;
   bool needs_rebuild = true;
+  // The last step left its gather and second half-kick to the next (step(), defer_kick).
+  bool kick_pending = false;
   Balance balance;
   std::size_t removed_pending = 0;  // flagged k_removed, dropped at the next rebuild
   double rebuild_time = 0.0;        // s, time of the last rebuild (moving meshes trigger the next)

@@ -151,11 +151,9 @@ void evaluate_forces(const Model& m, State& s) {
   add_deferred_forces(s);
 }
 
-// The forces, then in one pass over the particles their deferred pair shares and the second
-// half-kick with the finished force.
-void evaluate_forces_and_kick(const Model& m, State& s) {
-  compute_contacts(m, s);
-  PhaseTimer pt(s, k_gather);
+// In one pass over the particles: their deferred pair shares and the second half-kick with the
+// finished force.
+void second_half_kick(const Model& m, State& s) {
   Particles& p = s.p;
   const PairList& pl = s.pairs;
   const double h = 0.5 * m.dt;
@@ -174,6 +172,19 @@ void evaluate_forces_and_kick(const Model& m, State& s) {
       p.omega[i] += t * (h * p.inv_inertia[i]);
     }
   }
+  s.kick_pending = false;
+}
+
+// The forces, then the deferred shares and the second half-kick, or (defer) leave those to the
+// next step's first pass (State::kick_pending).
+void evaluate_forces_and_kick(const Model& m, State& s, bool defer) {
+  compute_contacts(m, s);
+  if (defer) {
+    s.kick_pending = true;
+    return;
+  }
+  PhaseTimer pt(s, k_gather);
+  second_half_kick(m, s);
 }
 
 // The same prediction alone (before the first force evaluation).
@@ -254,6 +265,9 @@ bool kick_drift_sense(const Model& m, State& s) {
   const bool test = s.skin_half.size() == p.size() && s.wall_half.size() == p.size();
   const double* lim = s.skin_half.data();
   const double* lim_w = s.wall_half.data();
+  // The last step's deferred shares and second half-kick come first, with the same force.
+  const bool pending = s.kick_pending;
+  const PairList& pl = s.pairs;
   const double t_next = static_cast<double>(s.step + 1) * m.dt;  // s.time after this step
   const Vec3 carried = s.skin_frame_velocity * (t_next - s.rebuild_time);
   const bool per = m.any_periodic();
@@ -270,9 +284,18 @@ bool kick_drift_sense(const Model& m, State& s) {
     auto& past = s.scratch_past[static_cast<std::size_t>(omp_get_thread_num())];
     auto& past_w = s.scratch_past_walls[static_cast<std::size_t>(omp_get_thread_num())];
     for (std::size_t i = share.first; i < share.last; ++i) {
-      const Vec3 dv = p.force[i] * (h * p.inv_mass[i]);
-      const Vec3 dw = p.torque[i] * (h * p.inv_inertia[i]);
-      const Vec3 v = p.vel[i] + dv, w = p.omega[i] + dw;
+      Vec3 f = p.force[i], t = p.torque[i];
+      if (pending && pl.cross_begin[i] != pl.cross_begin[i + 1]) {
+        add_deferred_of(pl, i, f, t);
+        p.force[i] = f;
+        p.torque[i] = t;
+      }
+      const Vec3 dv = f * (h * p.inv_mass[i]);
+      const Vec3 dw = t * (h * p.inv_inertia[i]);
+      Vec3 v = p.vel[i], w = p.omega[i];
+      if (pending) v += dv, w += dw;  // the last step's second half
+      v += dv;
+      w += dw;
       p.vel[i] = v;
       p.omega[i] = w;
       p.vel_pred[i] = v + dv;
@@ -296,6 +319,7 @@ bool kick_drift_sense(const Model& m, State& s) {
       }
     }
   }
+  s.kick_pending = false;
   if (any) take_sensed(m, s);
   if (!test) return true;
   if (!moved) return false;
@@ -306,13 +330,17 @@ bool kick_drift_sense(const Model& m, State& s) {
   return true;
 }
 
+bool factory_due(const Model& m, const Factory& fac, const FactoryState& fs, double time) {
+  return time + 0.5 * m.dt >= fs.next_batch && time <= fac.stop + fac.interval;
+}
+
 // Factories insert their batch: the mass owed by the rate, class by class so that every class's
 // inserted mass follows its fraction, at random non-overlapping places in the box.
 void run_factories(const Model& m, State& s) {
   for (std::size_t f = 0; f < m.factories.size(); ++f) {
     const Factory& fac = m.factories[f];
     FactoryState& fs = s.factories[f];
-    if (s.time + 0.5 * m.dt < fs.next_batch || s.time > fac.stop + fac.interval) continue;
+    if (!factory_due(m, fac, fs, s.time)) continue;
     fs.next_batch += fac.interval;
     const double target = fac.mass_rate * (std::min(s.time, fac.stop) - fac.start);
     if (fs.inserted_kg >= target) continue;
@@ -421,7 +449,7 @@ void initialize(const Model& m, State& s) {
   evaluate_forces(m, s);
 }
 
-void step(const Model& m, State& s) {
+void step(const Model& m, State& s, bool defer_kick) {
   bool moved = false;
   {
     PhaseTimer pt(s, k_integrate);
@@ -434,11 +462,21 @@ void step(const Model& m, State& s) {
     PhaseTimer pt(s, k_rebuild);
     if (s.needs_rebuild || moved || lists_outdated(m, s)) rebuild_neighbours(m, s);
   }
-  evaluate_forces_and_kick(m, s);
+  // A factory's new particles must not get the deferred half-kick: none deferred before them.
+  bool due = false;
+  for (std::size_t f = 0; f < m.factories.size(); ++f)
+    due = due || factory_due(m, m.factories[f], s.factories[f], s.time);
+  evaluate_forces_and_kick(m, s, defer_kick && !due);
   {
     PhaseTimer pt(s, k_integrate);
     run_factories(m, s);
   }
+}
+
+void finish_step(const Model& m, State& s) {
+  if (!s.kick_pending) return;
+  PhaseTimer pt(s, k_gather);
+  second_half_kick(m, s);
 }
 
 std::size_t particles_in_domain(const State& s) {

@@ -11,8 +11,15 @@ namespace pdem {
 void initialize(const Model& model, State& state);
 
 // One velocity-Verlet step: half-kick and drift, rebuild when needed, pair and wall forces,
-// gather, second half-kick.
-void step(const Model& model, State& state);
+// gather, second half-kick. With defer_kick the gather and the second half-kick wait for the next
+// step's first pass, which does them with the same force and the same bits (one pass over the
+// particles fewer): until then (State::kick_pending) velocities lack half a kick and forces the
+// pairs' shares across chunks, so call step() again or finish_step() before reading them.
+void step(const Model& model, State& state, bool defer_kick = false);
+
+// The deferred gather and second half-kick of the last step(), if any: the state as step()
+// without defer_kick leaves it.
+void finish_step(const Model& model, State& state);
 
 // Gravity and the wall forces: each particle's force and torque set to them (the pairs add
 // theirs after). `scalar` runs contact_law() contact by contact (the reference); the block

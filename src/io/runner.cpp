@@ -248,6 +248,7 @@ RunSummary run_case(const Case& c, const RunOptions& opt) {
     if (!csv) return;
     const double next = static_cast<double>(out_k) * m.output.particles_interval;
     if (s.time + 0.5 * m.dt >= next) {
+      finish_step(m, s);
       csv->write(s);
       out_k = static_cast<std::int64_t>(std::floor(s.time / m.output.particles_interval + 0.5)) + 1;
     }
@@ -257,6 +258,7 @@ RunSummary run_case(const Case& c, const RunOptions& opt) {
   double next_vtk = 0.0;
   auto maybe_vtk = [&] {
     if (!vtk || s.time + 0.5 * m.dt < next_vtk) return;
+    finish_step(m, s);
     next_vtk += m.output.vtk_interval;
     if (s.removed_pending == 0) {
       vtk->write_particles(s.time, s.p);
@@ -280,6 +282,7 @@ RunSummary run_case(const Case& c, const RunOptions& opt) {
   maybe_vtk();
   double next_streams = m.output.streams_interval;
   auto write_tables = [&] {
+    finish_step(m, s);
     if (!m.factories.empty()) write_file_atomic(out / "classes.csv", classes_csv(m, s));
     if (!m.sinks.empty()) {
       write_file_atomic(out / m.output.streams_csv, streams_csv(m, s));
@@ -306,7 +309,8 @@ RunSummary run_case(const Case& c, const RunOptions& opt) {
   perf_row();
   auto last_report = t0;
   for (std::int64_t k = 0; k < nsteps && !g_stop; ++k) {
-    step(m, s);
+    // The second half-kick joins the next step's first pass; every output finishes it first.
+    step(m, s, /*defer_kick=*/true);
     r.steps += 1;
     r.particle_steps += static_cast<double>(particles_in_domain(s));
     maybe_output();
@@ -330,6 +334,7 @@ RunSummary run_case(const Case& c, const RunOptions& opt) {
       }
     }
   }
+  finish_step(m, s);
   if (!opt.quiet && tty && last_report != t0) fmt::print(stderr, "\n");
   r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.interrupted = g_stop != 0;

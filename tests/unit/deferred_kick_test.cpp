@@ -1,0 +1,105 @@
+// step(defer_kick): the gather and the second half-kick left to the next step's first pass give
+// the same bits as step() without it, through everything that happens between two steps: pairs
+// crossing chunks (their deferred shares), neighbour rebuilds, a sink taking particles and a
+// factory inserting batches. Checked against plain steps on a falling, colliding crowd of 3 000
+// pellets, at one and two threads.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cstring>
+#include <random>
+
+#include "core/step.hpp"
+#include "support/scenario.hpp"
+
+namespace pdem::test {
+namespace {
+
+Model crowd_model() {
+  Model m = make_model({pellet_material(), steel_material()},
+                       Interaction{0.3, 0.5, 0.0, 0.0, 0.0, 0.0, 1.0});
+  m.domain_min = Vec3{0.0, 0.0, -0.05};
+  m.domain_max = Vec3{0.2, 0.2, 0.5};
+  m.periodic = {true, true, false};
+  add_plane(m, {0, 0, 0}, {0, 0, 1}, 1);
+  m.gravity = Vec3{0, 0, -9.81};
+  m.dt = 2e-5;
+  m.skin = 6e-4;
+  m.skin_steps = 15.0;
+  m.skin_cap = 2.5e-3;
+  // A sink over a quarter of the floor, a factory raining pellets from above every 100 steps.
+  m.sinks.push_back(Sink{"corner", {SinkBox{{0.0, 0.0, -0.05}, {0.1, 0.1, 0.006}}}});
+  m.sink_index = index_sinks(m.sinks);
+  Factory f;
+  f.name = "rain";
+  f.box_min = Vec3{0.0, 0.0, 0.40};
+  f.box_max = Vec3{0.2, 0.2, 0.48};
+  f.mass_rate = 20.0;
+  f.start = 0.0;
+  f.stop = 1.0;
+  f.interval = 100 * m.dt;
+  f.velocity = Vec3{0.0, 0.0, -2.0};
+  f.classes = {SizeClass{0.008, 0.008, 0.008, 0.5}, SizeClass{0.012, 0.012, 0.012, 0.5}};
+  f.seed = 5;
+  m.classes = f.classes;
+  m.factories.push_back(f);
+  return m;
+}
+
+State crowd(const Model& m) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  State s;
+  for (int k = 0; k < 3000; ++k) {  // a loose lattice, 15 x 15 per layer, 8 mm apart and more
+    const double r = 0.003 + 0.002 * u(rng);
+    const int layer = k / 225, slot = k % 225;
+    const Vec3 x{(slot % 15 + 0.5) * 0.2 / 15, (slot / 15 + 0.5) * 0.2 / 15,
+                 0.006 + 0.0115 * layer};
+    const Vec3 v{u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5};
+    add_particle(m, s, ParticleInit{0, r, x, v * 0.6, {}, false, -1});
+  }
+  initialize(m, s);
+  return s;
+}
+
+template <class T>
+bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+}
+
+TEST(DeferredKick, SameBitsAsPlainSteps) {
+  const Model m = crowd_model();
+  for (const int threads : {1, 2}) {
+    omp_set_num_threads(threads);
+    State plain = crowd(m), deferred = crowd(m);
+    const int steps = 1200;
+    std::size_t crossing = 0;  // steps with pairs crossing chunks
+    for (int k = 0; k < steps; ++k) {
+      step(m, plain);
+      crossing += plain.pairs.deferred.empty() ? 0 : 1;
+      // Deferred throughout, finished every 250 steps (an output) and at the end.
+      step(m, deferred, /*defer_kick=*/true);
+      if (k % 250 == 249 || k == steps - 1) {
+        finish_step(m, deferred);
+        ASSERT_FALSE(deferred.kick_pending);
+        ASSERT_TRUE(same_bits(plain.p.vel, deferred.p.vel)) << "step " << k;
+      }
+    }
+    // What happened in between, for the comparison to mean something.
+    EXPECT_GT(crossing, static_cast<std::size_t>(steps / 2));
+    EXPECT_GT(plain.factories[0].inserted, 100u);
+    EXPECT_GT(plain.sinks[0].count, 10u);
+    EXPECT_GT(plain.rebuilds, 20);
+    EXPECT_EQ(plain.rebuilds, deferred.rebuilds);
+    EXPECT_EQ(plain.sinks[0].count, deferred.sinks[0].count);
+    EXPECT_TRUE(same_bits(plain.p.pos, deferred.p.pos));
+    EXPECT_TRUE(same_bits(plain.p.vel, deferred.p.vel));
+    EXPECT_TRUE(same_bits(plain.p.omega, deferred.p.omega));
+    EXPECT_TRUE(same_bits(plain.p.force, deferred.p.force));
+    EXPECT_TRUE(same_bits(plain.p.torque, deferred.p.torque));
+    EXPECT_TRUE(same_bits(plain.p.id, deferred.p.id));
+  }
+}
+
+}  // namespace
+}  // namespace pdem::test
