@@ -12,6 +12,16 @@
 #include "physics/contact_law.hpp"
 #include "scene/size_distribution.hpp"
 
+// The drift pass eight particles at a time in AVX-512 where GCC can target it per function.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define PDEM_DRIFT_V4 1
+#include <immintrin.h>
+
+#include <cstring>
+#else
+#define PDEM_DRIFT_V4 0
+#endif
+
 namespace pdem {
 namespace {
 
@@ -249,6 +259,209 @@ void take_sensed(const Model& m, State& s) {
   }
 }
 
+bool g_scalar_drift = false;  // use_scalar_drift()
+
+#if PDEM_DRIFT_V4
+#pragma GCC push_options
+#pragma GCC target("arch=x86-64-v4")
+
+// What the drift pass needs besides the particles.
+struct DriftPass {
+  bool pending, test;
+  Vec3 carried;
+  std::uint32_t* where;
+  const double *lim, *lim_w;
+};
+
+// Eight particles' Vec3s, 24 doubles, as three vectors: x y z x y z x y | z x y z x y z x |
+// y z x y z x y z. Lane l of vector k holds axis (8k + l) % 3.
+inline int axis_of(int k, int l) {
+  return (8 * k + l) % 3;
+}
+
+// Three such vectors to one per axis (8 x, 8 y, 8 z).
+inline void to_columns(__m512d a, __m512d b, __m512d c, __m512d& x, __m512d& y, __m512d& z) {
+  const __m512i ix0 = _mm512_setr_epi64(0, 3, 6, 9, 12, 15, 0, 0);
+  const __m512i ix1 = _mm512_setr_epi64(0, 1, 2, 3, 4, 5, 10, 13);
+  const __m512i iy0 = _mm512_setr_epi64(1, 4, 7, 10, 13, 0, 0, 0);
+  const __m512i iy1 = _mm512_setr_epi64(0, 1, 2, 3, 4, 8, 11, 14);
+  const __m512i iz0 = _mm512_setr_epi64(2, 5, 8, 11, 14, 0, 0, 0);
+  const __m512i iz1 = _mm512_setr_epi64(0, 1, 2, 3, 4, 9, 12, 15);
+  x = _mm512_permutex2var_pd(_mm512_permutex2var_pd(a, ix0, b), ix1, c);
+  y = _mm512_permutex2var_pd(_mm512_permutex2var_pd(a, iy0, b), iy1, c);
+  z = _mm512_permutex2var_pd(_mm512_permutex2var_pd(a, iz0, b), iz1, c);
+}
+
+// kick_drift_sense()'s loop for particles [first, last): blocks of eight without removed
+// particles in vectors, the same operations in the same order as `one` (the scalar body, which
+// takes the rest), so the same bits.
+template <class One>
+void kick_drift_v4(const Model& m, State& s, const DriftPass& d, std::size_t first,
+                   std::size_t last, std::vector<std::uint32_t>& past,
+                   std::vector<std::uint32_t>& past_w, int& any, int& moved, double& d2max,
+                   One&& one) {
+  Particles& p = s.p;
+  const PairList& pl = s.pairs;
+  const SinkIndex& ix = m.sink_index;
+  const bool sinks = !ix.bins.empty();
+  const __m512d h = _mm512_set1_pd(0.5 * m.dt), dt = _mm512_set1_pd(m.dt);
+  const __m512d z_top = _mm512_set1_pd(ix.z_top);
+  __m512d lo[3], hi[3], len[3], half[3], mlen[3], mhalf[3], c_ax[3];
+  __mmask8 per[3] = {0, 0, 0}, zl[3] = {0, 0, 0};
+  for (int k = 0; k < 3; ++k) {
+    alignas(64) double vlo[8], vhi[8], vlen[8];
+    for (int l = 0; l < 8; ++l) {
+      const int a = axis_of(k, l);
+      vlo[l] = m.domain_min[a];
+      vhi[l] = m.domain_max[a];
+      vlen[l] = m.period(a);
+      if (m.periodic[static_cast<std::size_t>(a)]) per[k] |= static_cast<__mmask8>(1u << l);
+      if (a == 2) zl[k] |= static_cast<__mmask8>(1u << l);
+    }
+    lo[k] = _mm512_load_pd(vlo);
+    hi[k] = _mm512_load_pd(vhi);
+    len[k] = _mm512_load_pd(vlen);
+    half[k] = _mm512_mul_pd(_mm512_set1_pd(0.5), len[k]);
+    mlen[k] = _mm512_sub_pd(_mm512_setzero_pd(), len[k]);
+    mhalf[k] = _mm512_mul_pd(_mm512_set1_pd(-0.5), len[k]);
+  }
+  c_ax[0] = _mm512_set1_pd(d.carried.x);
+  c_ax[1] = _mm512_set1_pd(d.carried.y);
+  c_ax[2] = _mm512_set1_pd(d.carried.z);
+  // Each particle's factor on its three components.
+  const __m512i e0 = _mm512_setr_epi64(0, 0, 0, 1, 1, 1, 2, 2);
+  const __m512i e1 = _mm512_setr_epi64(2, 3, 3, 3, 4, 4, 4, 5);
+  const __m512i e2 = _mm512_setr_epi64(5, 5, 6, 6, 6, 7, 7, 7);
+  __m512d vmax = _mm512_set1_pd(d2max);
+  std::size_t i = first;
+  for (; i + 8 <= last; i += 8) {
+    std::uint64_t fl;
+    std::memcpy(&fl, p.flags.data() + i, 8);
+    if (fl & (0x0101010101010101ull * k_removed)) {  // a removed particle: one by one
+      for (std::size_t q = i; q < i + 8; ++q) one(q);
+      continue;
+    }
+    if (d.pending) {  // the shares the pairs crossing chunks left
+      const __m256i c0 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(&pl.cross_begin[i]));
+      const __m256i c1 =
+          _mm256_loadu_si256(reinterpret_cast<const __m256i*>(&pl.cross_begin[i + 1]));
+      unsigned cm = _mm256_cmpneq_epu32_mask(c0, c1);
+      while (cm) {
+        const std::size_t q = i + static_cast<std::size_t>(__builtin_ctz(cm));
+        cm &= cm - 1;
+        Vec3 f = p.force[q], tq = p.torque[q];
+        add_deferred_of(pl, q, f, tq);
+        p.force[q] = f;
+        p.torque[q] = tq;
+      }
+    }
+    double* fp = &p.force[i].x;
+    double* tp = &p.torque[i].x;
+    double* vp = &p.vel[i].x;
+    double* wp = &p.omega[i].x;
+    double* vpp = &p.vel_pred[i].x;
+    double* wpp = &p.omega_pred[i].x;
+    double* xp = &p.pos[i].x;
+    const double* x0p = &p.pos_at_rebuild[i].x;
+    const __m512d sm = _mm512_mul_pd(h, _mm512_loadu_pd(&p.inv_mass[i]));
+    const __m512d si = _mm512_mul_pd(h, _mm512_loadu_pd(&p.inv_inertia[i]));
+    const __m512d smk[3] = {_mm512_permutex2var_pd(sm, e0, sm), _mm512_permutex2var_pd(sm, e1, sm),
+                            _mm512_permutex2var_pd(sm, e2, sm)};
+    const __m512d sik[3] = {_mm512_permutex2var_pd(si, e0, si), _mm512_permutex2var_pd(si, e1, si),
+                            _mm512_permutex2var_pd(si, e2, si)};
+    __m512d x[3];
+    unsigned out24 = 0, sink24 = 0;
+    for (int k = 0; k < 3; ++k) {
+      const __m512d dv = _mm512_mul_pd(_mm512_loadu_pd(fp + 8 * k), smk[k]);
+      const __m512d dw = _mm512_mul_pd(_mm512_loadu_pd(tp + 8 * k), sik[k]);
+      __m512d v = _mm512_loadu_pd(vp + 8 * k), w = _mm512_loadu_pd(wp + 8 * k);
+      if (d.pending) {
+        v = _mm512_add_pd(v, dv);
+        w = _mm512_add_pd(w, dw);
+      }
+      v = _mm512_add_pd(v, dv);
+      w = _mm512_add_pd(w, dw);
+      _mm512_storeu_pd(vp + 8 * k, v);
+      _mm512_storeu_pd(wp + 8 * k, w);
+      _mm512_storeu_pd(vpp + 8 * k, _mm512_add_pd(v, dv));
+      _mm512_storeu_pd(wpp + 8 * k, _mm512_add_pd(w, dw));
+      // The drift, wrapped on periodic axes (x < min first, else x >= max), out of the domain on
+      // the others.
+      __m512d xk = _mm512_add_pd(_mm512_loadu_pd(xp + 8 * k), _mm512_mul_pd(v, dt));
+      const __mmask8 below = _mm512_mask_cmp_pd_mask(per[k], xk, lo[k], _CMP_LT_OQ);
+      const __mmask8 above =
+          _mm512_mask_cmp_pd_mask(static_cast<__mmask8>(per[k] & ~below), xk, hi[k], _CMP_GE_OQ);
+      xk = _mm512_mask_add_pd(xk, below, xk, len[k]);
+      xk = _mm512_mask_sub_pd(xk, above, xk, len[k]);
+      const auto np = static_cast<__mmask8>(~per[k]);
+      const __mmask8 out = _mm512_mask_cmp_pd_mask(np, xk, lo[k], _CMP_LT_OQ) |
+                           _mm512_mask_cmp_pd_mask(np, xk, hi[k], _CMP_GT_OQ);
+      out24 |= static_cast<unsigned>(out) << (8 * k);
+      // A sink may hold it unless its z is above every sink's top.
+      if (sinks)
+        sink24 |= static_cast<unsigned>(_mm512_mask_cmp_pd_mask(zl[k], xk, z_top, _CMP_NGT_UQ))
+                  << (8 * k);
+      _mm512_storeu_pd(xp + 8 * k, xk);
+      x[k] = xk;
+    }
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(d.where + i), _mm256_setzero_si256());
+    const unsigned out8 = _pext_u32(out24 | (out24 >> 1) | (out24 >> 2), 0x249249u);
+    unsigned look = out8 | _pext_u32(sink24, 0x924924u);
+    while (look) {
+      const int l = __builtin_ctz(look);
+      look &= look - 1;
+      const std::size_t q = i + static_cast<std::size_t>(l);
+      std::uint32_t wq = 1u;
+      if (!((out8 >> l) & 1u)) {
+        const int ks = find_sink(ix, p.pos[q]);
+        wq = ks >= 0 ? 2u + static_cast<std::uint32_t>(ks) : 0u;
+      }
+      d.where[q] = wq;
+      any |= wq != 0;
+    }
+    if (!d.test) continue;
+    // The skin test: the move since the rebuild (minimum image on periodic axes), relative to the
+    // flow for the pair share, as it is for the wall share.
+    __m512d dd[3];
+    for (int k = 0; k < 3; ++k) {
+      __m512d dk = _mm512_sub_pd(x[k], _mm512_loadu_pd(x0p + 8 * k));
+      const __mmask8 big = _mm512_mask_cmp_pd_mask(per[k], dk, half[k], _CMP_GT_OQ);
+      const __mmask8 small =
+          _mm512_mask_cmp_pd_mask(static_cast<__mmask8>(per[k] & ~big), dk, mhalf[k], _CMP_LT_OQ);
+      dk = _mm512_mask_add_pd(dk, big, dk, mlen[k]);
+      dd[k] = _mm512_mask_add_pd(dk, small, dk, len[k]);
+    }
+    __m512d dx, dy, dz;
+    to_columns(dd[0], dd[1], dd[2], dx, dy, dz);
+    const __m512d ex = _mm512_sub_pd(dx, c_ax[0]), ey = _mm512_sub_pd(dy, c_ax[1]),
+                  ez = _mm512_sub_pd(dz, c_ax[2]);
+    const __m512d ee = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(ex, ex), _mm512_mul_pd(ey, ey)),
+                                     _mm512_mul_pd(ez, ez));
+    const __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
+                                     _mm512_mul_pd(dz, dz));
+    vmax = _mm512_mask_max_pd(vmax, 0xff, vmax, ee);  // (the unmasked form warns in GCC 12)
+    const __m512d lp = _mm512_loadu_pd(d.lim + i), lw = _mm512_loadu_pd(d.lim_w + i);
+    const __mmask8 mp = _mm512_cmp_pd_mask(ee, _mm512_mul_pd(lp, lp), _CMP_GT_OQ);
+    const __mmask8 mw = _mm512_cmp_pd_mask(d2, _mm512_mul_pd(lw, lw), _CMP_GT_OQ);
+    if (mp | mw) {
+      moved = 1;
+      for (int l = 0; l < 8; ++l) {
+        if ((mp >> l) & 1)
+          past.push_back(static_cast<std::uint32_t>(i + static_cast<std::size_t>(l)));
+        if ((mw >> l) & 1)
+          past_w.push_back(static_cast<std::uint32_t>(i + static_cast<std::size_t>(l)));
+      }
+    }
+  }
+  alignas(64) double lanes[8];
+  _mm512_store_pd(lanes, vmax);
+  for (const double e : lanes) d2max = std::max(d2max, e);
+  for (; i < last; ++i) one(i);
+}
+
+#pragma GCC pop_options
+#endif
+
 // In one pass over the particles: the first half-kick, which also predicts the velocities at the
 // coming force evaluation's time for the dashpots (half a step on from the half-step velocities
 // with the same force); the drift, wrapped on periodic axes; the skin test at the new positions
@@ -278,12 +491,16 @@ bool kick_drift_sense(const Model& m, State& s) {
   s.scratch_past_walls.resize(nthr);
   for (auto& v : s.scratch_past) v.clear();
   for (auto& v : s.scratch_past_walls) v.clear();
+#if PDEM_DRIFT_V4
+  const bool drift_v4 = drift_vector_supported() && !g_scalar_drift;
+#endif
 #pragma omp parallel reduction(| : any, moved) reduction(max : d2max) if (n > k_parallel_min)
   {
+    bool continue_scalar = true;
     const ParticleShare share = thread_share(s, omp_get_thread_num(), omp_get_num_threads());
     auto& past = s.scratch_past[static_cast<std::size_t>(omp_get_thread_num())];
     auto& past_w = s.scratch_past_walls[static_cast<std::size_t>(omp_get_thread_num())];
-    for (std::size_t i = share.first; i < share.last; ++i) {
+    auto one = [&](std::size_t i) {
       Vec3 f = p.force[i], t = p.torque[i];
       if (pending && pl.cross_begin[i] != pl.cross_begin[i + 1]) {
         add_deferred_of(pl, i, f, t);
@@ -317,7 +534,16 @@ bool kick_drift_sense(const Model& m, State& s) {
           past_w.push_back(static_cast<std::uint32_t>(i));
         }
       }
+    };
+#if PDEM_DRIFT_V4
+    if (drift_v4) {
+      const DriftPass dp{pending, test, carried, where.data(), lim, lim_w};
+      kick_drift_v4(m, s, dp, share.first, share.last, past, past_w, any, moved, d2max, one);
+      continue_scalar = false;
     }
+#endif
+    if (continue_scalar)
+      for (std::size_t i = share.first; i < share.last; ++i) one(i);
   }
   s.kick_pending = false;
   if (any) take_sensed(m, s);
@@ -471,6 +697,19 @@ void step(const Model& m, State& s, bool defer_kick) {
     PhaseTimer pt(s, k_integrate);
     run_factories(m, s);
   }
+}
+
+void use_scalar_drift(bool scalar) {
+  g_scalar_drift = scalar;
+}
+
+bool drift_vector_supported() {
+#if PDEM_DRIFT_V4
+  static const bool v4 = __builtin_cpu_supports("x86-64-v4");
+  return v4;
+#else
+  return false;
+#endif
 }
 
 void finish_step(const Model& m, State& s) {

@@ -21,6 +21,12 @@ void step(const Model& model, State& state, bool defer_kick = false);
 // without defer_kick leaves it.
 void finish_step(const Model& model, State& state);
 
+// The first pass of step() (half-kick, drift, sinks, skin test) runs eight particles at a time in
+// AVX-512 where the CPU has it (drift_vector_supported()), the same operations as the scalar
+// body; use_scalar_drift(true) runs the scalar body everywhere (the reference, for tests).
+bool drift_vector_supported();
+void use_scalar_drift(bool scalar);
+
 // Gravity and the wall forces: each particle's force and torque set to them (the pairs add
 // theirs after). `scalar` runs contact_law() contact by contact (the reference); the block
 // kernels give the same bits (tests/unit/pair_block_test.cpp).

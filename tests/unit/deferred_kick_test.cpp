@@ -2,7 +2,7 @@
 // the same bits as step() without it, through everything that happens between two steps: pairs
 // crossing chunks (their deferred shares), neighbour rebuilds, a sink taking particles and a
 // factory inserting batches. Checked against plain steps on a falling, colliding crowd of 3 000
-// pellets, at one and two threads.
+// pellets, at one and two threads. And the first pass's vector blocks against its scalar body.
 #include <gtest/gtest.h>
 #include <omp.h>
 
@@ -99,6 +99,43 @@ TEST(DeferredKick, SameBitsAsPlainSteps) {
     EXPECT_TRUE(same_bits(plain.p.torque, deferred.p.torque));
     EXPECT_TRUE(same_bits(plain.p.id, deferred.p.id));
   }
+}
+
+// The first pass in AVX-512 blocks of eight against its scalar body: the same crowd with some
+// pellets thrown out through the top (lost), the sink taking others (removed particles in a block:
+// the block goes one by one), periodic wraps, pairs crossing chunks, rebuilds: the same bits.
+TEST(DriftPass, VectorBlocksGiveTheScalarBits) {
+  if (!drift_vector_supported()) GTEST_SKIP() << "no AVX-512 here: both runs would be scalar";
+  const Model m = crowd_model();
+  omp_set_num_threads(2);
+  State scalar = crowd(m), vector = crowd(m);
+  for (State* s : {&scalar, &vector})
+    for (std::size_t k = 0; k < s->p.size(); k += 41) s->p.vel[k].z += 30.0;  // out of the top
+  // In step with each other, so that a particle sensed a step late shows.
+  for (int step_k = 0; step_k < 1200; ++step_k) {
+    use_scalar_drift(true);
+    step(m, scalar, /*defer_kick=*/true);
+    use_scalar_drift(false);
+    step(m, vector, /*defer_kick=*/true);
+    ASSERT_EQ(scalar.balance.lost, vector.balance.lost) << "step " << step_k;
+    ASSERT_EQ(scalar.sinks[0].count, vector.sinks[0].count) << "step " << step_k;
+    ASSERT_EQ(scalar.lists_kept, vector.lists_kept) << "step " << step_k;
+  }
+  finish_step(m, scalar);
+  finish_step(m, vector);
+  use_scalar_drift(false);
+  EXPECT_GT(scalar.balance.lost, 5u);
+  EXPECT_GT(scalar.sinks[0].count, 10u);
+  EXPECT_EQ(scalar.balance.lost, vector.balance.lost);
+  EXPECT_EQ(scalar.sinks[0].count, vector.sinks[0].count);
+  EXPECT_EQ(scalar.rebuilds, vector.rebuilds);
+  EXPECT_EQ(scalar.lists_kept, vector.lists_kept);
+  EXPECT_TRUE(same_bits(scalar.p.pos, vector.p.pos));
+  EXPECT_TRUE(same_bits(scalar.p.vel, vector.p.vel));
+  EXPECT_TRUE(same_bits(scalar.p.omega, vector.p.omega));
+  EXPECT_TRUE(same_bits(scalar.p.vel_pred, vector.p.vel_pred));
+  EXPECT_TRUE(same_bits(scalar.p.force, vector.p.force));
+  EXPECT_TRUE(same_bits(scalar.p.id, vector.p.id));
 }
 
 }  // namespace
