@@ -921,14 +921,17 @@ void wall_forces_block(const Model& m, State& s) {
     };
     // This thread's particles (thread_share(): the same as in the other phases).
     const ParticleShare share = thread_share(s, omp_get_thread_num(), omp_get_num_threads());
+    const bool preset = s.forces_preset;  // (State: the drift pass set them already)
     for (std::uint32_t i = share.first; i < share.last; ++i) {
       if (p.flags[i] & k_removed) {
-        force[i] = Vec3{};
-        torque[i] = Vec3{};
+        if (!preset) force[i] = torque[i] = Vec3{};
         continue;
       }
-      force[i] = m.gravity * p.mass[i];
-      torque[i] = Vec3{};
+      if (!preset) {
+        force[i] = m.gravity * p.mass[i];
+        torque[i] = Vec3{};
+      }
+      if (wl.begin[i] == wl.begin[i + 1]) continue;
       const double ri = p.radius[i];
       const Vec3 x = p.pos[i];
       for (std::uint32_t k = wl.begin[i]; k < wl.begin[i + 1] && wl.elem[k] < mesh0; ++k) {

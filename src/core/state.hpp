@@ -120,6 +120,9 @@ struct State {
   bool needs_rebuild = true;
   // The last step left its gather and second half-kick to the next (step(), defer_kick).
   bool kick_pending = false;
+  // The step's first pass has set every force to gravity and every torque to zero (zero both for
+  // removed particles), as the wall stage would begin: it skips that (one pass fewer).
+  bool forces_preset = false;
   Balance balance;
   std::size_t removed_pending = 0;  // flagged k_removed, dropped at the next rebuild
   double rebuild_time = 0.0;        // s, time of the last rebuild (moving meshes trigger the next)

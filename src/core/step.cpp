@@ -150,6 +150,7 @@ void compute_contacts(const Model& m, State& s) {
   {
     PhaseTimer pt(s, k_wall_forces);
     wall_forces(m, s);
+    s.forces_preset = false;
   }
   PhaseTimer pt(s, k_pair_forces);
   pair_forces(m, s);
@@ -255,6 +256,7 @@ void take_sensed(const Model& m, State& s) {
     }
     p.flags[i] |= k_removed;
     p.vel[i] = p.omega[i] = Vec3{};
+    p.force[i] = p.torque[i] = Vec3{};  // as the wall stage leaves a removed particle's
     s.removed_pending += 1;
   }
 }
@@ -332,6 +334,13 @@ void kick_drift_v4(const Model& m, State& s, const DriftPass& d, std::size_t fir
   const __m512i e0 = _mm512_setr_epi64(0, 0, 0, 1, 1, 1, 2, 2);
   const __m512i e1 = _mm512_setr_epi64(2, 3, 3, 3, 4, 4, 4, 5);
   const __m512i e2 = _mm512_setr_epi64(5, 5, 6, 6, 6, 7, 7, 7);
+  const __m512i ek[3] = {e0, e1, e2};
+  __m512d grav[3];
+  for (int k = 0; k < 3; ++k) {
+    alignas(64) double g[8];
+    for (int l = 0; l < 8; ++l) g[l] = m.gravity[axis_of(k, l)];
+    grav[k] = _mm512_load_pd(g);
+  }
   __m512d vmax = _mm512_set1_pd(d2max);
   std::size_t i = first;
   for (; i + 8 <= last; i += 8) {
@@ -363,6 +372,7 @@ void kick_drift_v4(const Model& m, State& s, const DriftPass& d, std::size_t fir
     double* wpp = &p.omega_pred[i].x;
     double* xp = &p.pos[i].x;
     const double* x0p = &p.pos_at_rebuild[i].x;
+    const __m512d mass = _mm512_loadu_pd(&p.mass[i]);
     const __m512d sm = _mm512_mul_pd(h, _mm512_loadu_pd(&p.inv_mass[i]));
     const __m512d si = _mm512_mul_pd(h, _mm512_loadu_pd(&p.inv_inertia[i]));
     const __m512d smk[3] = {_mm512_permutex2var_pd(sm, e0, sm), _mm512_permutex2var_pd(sm, e1, sm),
@@ -374,6 +384,10 @@ void kick_drift_v4(const Model& m, State& s, const DriftPass& d, std::size_t fir
     for (int k = 0; k < 3; ++k) {
       const __m512d dv = _mm512_mul_pd(_mm512_loadu_pd(fp + 8 * k), smk[k]);
       const __m512d dw = _mm512_mul_pd(_mm512_loadu_pd(tp + 8 * k), sik[k]);
+      // Used: gravity and no torque, the wall stage's starting values (State::forces_preset).
+      _mm512_storeu_pd(fp + 8 * k,
+                       _mm512_mul_pd(grav[k], _mm512_permutex2var_pd(mass, ek[k], mass)));
+      _mm512_storeu_pd(tp + 8 * k, _mm512_setzero_pd());
       __m512d v = _mm512_loadu_pd(vp + 8 * k), w = _mm512_loadu_pd(wp + 8 * k);
       if (d.pending) {
         v = _mm512_add_pd(v, dv);
@@ -502,13 +516,12 @@ bool kick_drift_sense(const Model& m, State& s) {
     auto& past_w = s.scratch_past_walls[static_cast<std::size_t>(omp_get_thread_num())];
     auto one = [&](std::size_t i) {
       Vec3 f = p.force[i], t = p.torque[i];
-      if (pending && pl.cross_begin[i] != pl.cross_begin[i + 1]) {
-        add_deferred_of(pl, i, f, t);
-        p.force[i] = f;
-        p.torque[i] = t;
-      }
+      if (pending && pl.cross_begin[i] != pl.cross_begin[i + 1]) add_deferred_of(pl, i, f, t);
       const Vec3 dv = f * (h * p.inv_mass[i]);
       const Vec3 dw = t * (h * p.inv_inertia[i]);
+      // Used: the wall stage's starting values from here on (State::forces_preset).
+      p.force[i] = (p.flags[i] & k_removed) ? Vec3{} : m.gravity * p.mass[i];
+      p.torque[i] = Vec3{};
       Vec3 v = p.vel[i], w = p.omega[i];
       if (pending) v += dv, w += dw;  // the last step's second half
       v += dv;
@@ -546,6 +559,7 @@ bool kick_drift_sense(const Model& m, State& s) {
       for (std::size_t i = share.first; i < share.last; ++i) one(i);
   }
   s.kick_pending = false;
+  s.forces_preset = true;
   if (any) take_sensed(m, s);
   if (!test) return true;
   if (!moved) return false;
