@@ -5,14 +5,27 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <random>
 
 #include "core/neighbour.hpp"
 #include "core/step.hpp"
+#include "geometry/mesh.hpp"
 #include "support/scenario.hpp"
 
 namespace pdem::test {
 namespace {
+
+MeshWall far_triangle() {
+  const auto path = std::filesystem::temp_directory_path() / "pdem_flow_skin_triangle.stl";
+  std::ofstream(path) << "solid t\n facet normal 0 0 1\n  outer loop\n"
+                         "   vertex 0.01 0.01 0.29\n   vertex 0.02 0.01 0.29\n"
+                         "   vertex 0.01 0.02 0.29\n  endloop\n endfacet\nendsolid t\n";
+  MeshWall w = read_stl(path.string(), 1.0, Vec3{});
+  w.common.material = 1;
+  return w;
+}
 
 struct GasRun {
   std::int64_t rebuilds = 0;
@@ -26,8 +39,10 @@ struct GasRun {
 // 400 pellets of 3-10 mm in a 0.12 m periodic square over a floor, thrown at up to 4 m/s: the
 // falling feed and the bed of a screen in one box. Every step, every overlapping pair must be in
 // the half list and every particle touching the floor must list it. `drift` is added to every
-// particle's velocity: the same gas carried along as a whole. `local`: Model::skin_check_local.
-GasRun run_gas(double skin_steps, Vec3 drift = {}, bool local = true) {
+// particle's velocity: the same gas carried along as a whole. `local`: Model::skin_check_local;
+// `mesh`: a small triangle far above the gas (with a mesh, a particle past its wall share
+// rebuilds).
+GasRun run_gas(double skin_steps, Vec3 drift = {}, bool local = true, bool mesh = false) {
   Model m = make_model({pellet_material(), steel_material()},
                        Interaction{0.3, 0.5, 0.0, 0.0, 0.0, 0.0, 1.0});
   m.domain_min = Vec3{0.0, 0.0, -0.01};
@@ -40,6 +55,7 @@ GasRun run_gas(double skin_steps, Vec3 drift = {}, bool local = true) {
   m.skin_steps = skin_steps;
   m.skin_cap = 2.5e-3;  // a quarter of the largest radius, as a case file sets it
   m.skin_check_local = local;
+  if (mesh) m.meshes.push_back(far_triangle());
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   State s;
@@ -164,23 +180,26 @@ TEST(FlowSkin, NoContactMissedAndFewerRebuilds) {
 // When particles have left their shares, the lists often still hold: the cells around each such
 // particle hold no unlisted partner it touches (lists_hold()). The same gas with and without that
 // look: no contact missed by either (checked against brute force at every step, the floor too),
-// and the look spares rebuilds.
+// and the look spares rebuilds. With a mesh in the model too (there a particle past its wall
+// share rebuilds, so at skin_steps 0, where both shares are skin / 2, the look spares nothing).
 TEST(FlowSkin, LocalCheckSparesRebuildsAndMissesNothing) {
-  for (const double steps : {0.0, 15.0}) {
-    const GasRun global = run_gas(steps, {}, false);
-    const GasRun local = run_gas(steps, {}, true);
-    EXPECT_GT(local.pair_contacts, 1000);
-    EXPECT_GT(local.wall_contacts, 1000);
-    EXPECT_EQ(global.missed, 0);
-    EXPECT_EQ(local.missed, 0);
-    EXPECT_EQ(global.kept, 0);
-    EXPECT_GT(local.kept, 0);
-    EXPECT_LT(local.rebuilds, global.rebuilds)
-        << "skin_steps " << steps << ": local " << local.rebuilds << " global " << global.rebuilds;
-    std::printf("skin_steps %g: rebuilds global %lld local %lld (lists kept on %lld steps)\n",
-                steps, static_cast<long long>(global.rebuilds),
-                static_cast<long long>(local.rebuilds), static_cast<long long>(local.kept));
-  }
+  for (const double steps : {0.0, 15.0})
+    for (const bool mesh : {false, true}) {
+      const GasRun global = run_gas(steps, {}, false, mesh);
+      const GasRun local = run_gas(steps, {}, true, mesh);
+      EXPECT_GT(local.pair_contacts, 1000);
+      EXPECT_GT(local.wall_contacts, 1000);
+      EXPECT_EQ(global.missed, 0);
+      EXPECT_EQ(local.missed, 0);
+      EXPECT_EQ(global.kept, 0);
+      if (!mesh || steps > 0.0) {
+        EXPECT_GT(local.kept, 0);
+        EXPECT_LT(local.rebuilds, global.rebuilds) << "skin_steps " << steps << " mesh " << mesh;
+      }
+      std::printf("skin_steps %g%s: rebuilds global %lld local %lld (lists kept on %lld steps)\n",
+                  steps, mesh ? ", a mesh" : "", static_cast<long long>(global.rebuilds),
+                  static_cast<long long>(local.rebuilds), static_cast<long long>(local.kept));
+    }
 }
 
 // lists_hold() itself, on three pellets at rest (shares of skin / 2 = 0.3 mm): A touches C
