@@ -67,6 +67,18 @@ bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
 }
 
+// Both runs' particles the same to the bit: positions, velocities (half-step and predicted),
+// forces, torques, and the order (ids).
+void expect_same_particles(const Particles& a, const Particles& b) {
+  EXPECT_TRUE(same_bits(a.pos, b.pos));
+  EXPECT_TRUE(same_bits(a.vel, b.vel));
+  EXPECT_TRUE(same_bits(a.omega, b.omega));
+  EXPECT_TRUE(same_bits(a.vel_pred, b.vel_pred));
+  EXPECT_TRUE(same_bits(a.force, b.force));
+  EXPECT_TRUE(same_bits(a.torque, b.torque));
+  EXPECT_TRUE(same_bits(a.id, b.id));
+}
+
 TEST(DeferredKick, SameBitsAsPlainSteps) {
   const Model m = crowd_model();
   for (const int threads : {1, 2}) {
@@ -92,12 +104,7 @@ TEST(DeferredKick, SameBitsAsPlainSteps) {
     EXPECT_GT(plain.rebuilds, 20);
     EXPECT_EQ(plain.rebuilds, deferred.rebuilds);
     EXPECT_EQ(plain.sinks[0].count, deferred.sinks[0].count);
-    EXPECT_TRUE(same_bits(plain.p.pos, deferred.p.pos));
-    EXPECT_TRUE(same_bits(plain.p.vel, deferred.p.vel));
-    EXPECT_TRUE(same_bits(plain.p.omega, deferred.p.omega));
-    EXPECT_TRUE(same_bits(plain.p.force, deferred.p.force));
-    EXPECT_TRUE(same_bits(plain.p.torque, deferred.p.torque));
-    EXPECT_TRUE(same_bits(plain.p.id, deferred.p.id));
+    expect_same_particles(plain.p, deferred.p);
   }
 }
 
@@ -130,12 +137,7 @@ TEST(DriftPass, VectorBlocksGiveTheScalarBits) {
   EXPECT_EQ(scalar.sinks[0].count, vector.sinks[0].count);
   EXPECT_EQ(scalar.rebuilds, vector.rebuilds);
   EXPECT_EQ(scalar.lists_kept, vector.lists_kept);
-  EXPECT_TRUE(same_bits(scalar.p.pos, vector.p.pos));
-  EXPECT_TRUE(same_bits(scalar.p.vel, vector.p.vel));
-  EXPECT_TRUE(same_bits(scalar.p.omega, vector.p.omega));
-  EXPECT_TRUE(same_bits(scalar.p.vel_pred, vector.p.vel_pred));
-  EXPECT_TRUE(same_bits(scalar.p.force, vector.p.force));
-  EXPECT_TRUE(same_bits(scalar.p.id, vector.p.id));
+  expect_same_particles(scalar.p, vector.p);
 }
 
 }  // namespace
