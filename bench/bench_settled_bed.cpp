@@ -13,9 +13,8 @@
 //
 // Usage: bench_settled_bed [--n N[,N...]]... [--threads T[,T...]] [--steps M] [--reps R]
 //        [--warmup W] [--json FILE] [--settle-time S] [--settle-vrms V] [--layers L]
-//        [--skin-factor F] [--skin-steps S] [--skin-check C] [--settle-skin-factor F] [--dt-factor
-//        F] [--seed K]
-//        [--psd FILE]
+//        [--skin-factor F] [--skin-steps S] [--skin-check C] [--settle-skin-factor F]
+//        [--dt-factor F] [--seed K] [--psd FILE]
 #include <omp.h>
 
 #include <algorithm>

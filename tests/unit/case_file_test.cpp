@@ -160,6 +160,17 @@ TEST(CaseFile, TimeStepChecksAgainstRayleigh) {
       {"simulation.dt=" + std::to_string(1.5 * tr), "simulation.allow_large_dt=true"}));
 }
 
+// simulation.skin_check: "local" by default, "global" for the classic Verlet test, anything else
+// an error naming the key.
+TEST(CaseFile, SkinCheckIsLocalGlobalOrAnError) {
+  EXPECT_TRUE(pdem::load_case(write_case(k_base).string()).model.skin_check_local);
+  EXPECT_FALSE(pdem::load_case(write_case(k_base).string(), {"simulation.skin_check=\"global\""})
+                   .model.skin_check_local);
+  const auto e = expect_error(k_base, {"simulation.skin_check=\"nearby\""});
+  EXPECT_EQ(e.key(), "simulation.skin_check");
+  EXPECT_NE(std::string(e.what()).find("\"local\""), std::string::npos) << e.what();
+}
+
 TEST(CaseFile, OverridesReachArraysAndTables) {
   const auto c = pdem::load_case(
       write_case(k_base).string(),
