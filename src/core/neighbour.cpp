@@ -658,6 +658,7 @@ void rebuild_neighbours(const Model& model, State& s) {
   pl.j.resize(npair);
   pl.row.resize(npair);
   pl.history.resize(npair);  // zeroed below, chunk by chunk
+  pl.held.resize(npair);
 #pragma omp parallel for schedule(static) if (nchunk > 1)
   for (long ch = 0; ch < nchunk; ++ch) {
     const std::vector<std::uint32_t>& buf = bufs[static_cast<std::size_t>(ch)];
@@ -667,6 +668,7 @@ void rebuild_neighbours(const Model& model, State& s) {
     std::copy(buf.begin(), buf.begin() + len, pl.j.begin() + pl.begin[lo]);
     std::fill(pl.history.begin() + pl.begin[lo], pl.history.begin() + pl.begin[lo] + len,
               ContactHistory{});
+    std::fill(pl.held.begin() + pl.begin[lo], pl.held.begin() + pl.begin[lo] + len, Held::no);
     for (std::size_t i = lo; i < hi; ++i)
       std::fill(pl.row.begin() + pl.begin[i], pl.row.begin() + pl.begin[i + 1],
                 static_cast<std::uint32_t>(i));
@@ -716,6 +718,7 @@ void rebuild_neighbours(const Model& model, State& s) {
   for (std::size_t i = 0; i < n; ++i) wl.begin[i + 1] += wl.begin[i];
   wl.elem.resize(wl.begin[n]);
   wl.history.assign(wl.begin[n], ContactHistory{});
+  wl.held.assign(wl.begin[n], Held::no);
   {
     std::vector<std::uint32_t> fill(wl.begin.begin(), wl.begin.end() - 1);
     for (std::uint32_t e = 0; e < ne; ++e)
@@ -740,6 +743,7 @@ void rebuild_neighbours(const Model& model, State& s) {
       for (std::uint32_t q = pl.begin[lo]; q < pl.begin[lo + 1]; ++q)
         if (pl.j[q] == hi) {
           pl.history[q] = h;
+          pl.held[q] = Held::yes;
           if (ia != lo) {  // i and j swapped places: the memory's vectors are seen from i
             pl.history[q].shear = -h.shear;
             pl.history[q].roll = -h.roll;
@@ -759,6 +763,7 @@ void rebuild_neighbours(const Model& model, State& s) {
       for (std::uint32_t q = wl.begin[i]; q < wl.begin[i + 1]; ++q)
         if (wl.elem[q] == old.wall_elem[k]) {
           wl.history[q] = old.wall_history[k];
+          wl.held[q] = Held::yes;
           break;
         }
     }

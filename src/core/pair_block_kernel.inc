@@ -619,6 +619,7 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
   // Collected or lost particles stay flagged until the next rebuild; most steps have none.
   const bool any_removed = s.removed_pending > 0;
   const BodyRecord* bodies = s.bodies.size() == p.size() ? s.bodies.data() : nullptr;
+  Held* const held = pl.held.data();  // (PairList::held, read by the scan)
 #pragma omp parallel if (n > k_parallel_min)
   {
     PairBlock b;
@@ -638,6 +639,7 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
         if (out) (*out)[k] = ContactResult{f, ti, tj, b.normal_force[l]};
         add_pair(force, torque, pl, b.i[l], b.j[l], k, end, f, ti, tj);
         store_memory<NM, RM>(h, b, l);
+        held[k] = Held::yes;
       }
       b.count = 0;
     };
@@ -652,7 +654,6 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
     const std::uint8_t* pflags = p.flags.data();
     const std::uint32_t* row_begin = pl.begin.data();
     const std::uint32_t* partner = pl.j.data();
-    const ContactHistory* history = pl.history.data();
     auto rows = [&](auto mask_c, std::uint32_t i0, std::uint32_t i1) {
       constexpr int k_mask = decltype(mask_c)::value;
       auto wrap = [](double d, double l) {
@@ -683,7 +684,7 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
           b.dy[l] = dy;
           b.dz[l] = dz;
           b.d2[l] = d2;
-          bool keep = (history[k].flags != 0) | !(d2 > reach * reach * (1.0 + 1e-14));
+          bool keep = (held[k] != Held::no) | !(d2 > reach * reach * (1.0 + 1e-14));
           if (any_removed && keep && ((pflags[i] | pflags[j]) & k_removed)) {
             clear_pair(pl, i, j, k, end, out);
             keep = false;
@@ -700,25 +701,22 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
     };
 #if PDEM_PAIR_AVX512
     // The same rows eight candidates at a time (AVX-512): the pair's particles from the pair
-    // list's row and partner arrays, positions, radii and memory flags gathered, the same
-    // operations as rows() lane by lane, and the pairs kept compressed onto the block's next
-    // lanes in candidate order: the block gets the same lanes in the same order. On steps with
-    // removed particles (collected or lost since the rebuild) the kept lanes are checked one by
-    // one, and the pairs of a removed particle cleared, as rows() does. (A stage of 4 or 16
-    // blocks between the scan and the law, to overlap the scan's gathers, made the scan 15-25 %
-    // faster and the law's loads as much slower: not kept.)
+    // list's row and partner arrays, positions and radii gathered, the memory flags loaded
+    // (PairList::held), the same operations as rows() lane by lane, and the pairs kept compressed
+    // onto the block's next lanes in candidate order: the block gets the same lanes in the same
+    // order. On steps with removed particles (collected or lost since the rebuild) the kept lanes
+    // are checked one by one, and the pairs of a removed particle cleared, as rows() does. (A stage
+    // of 4 or 16 blocks between the scan and the law, to overlap the scan's gathers, made the scan
+    // 15-25 % faster and the law's loads as much slower: not kept.)
     const std::uint32_t* row_of = pl.row.data();
     const bool vector_scan =
         pl.row.size() == pl.j.size() && 3 * static_cast<std::uint64_t>(n) < (1ull << 31);
-    static_assert(sizeof(ContactHistory) % sizeof(std::int32_t) == 0);
     auto scan = [&](auto mask_c, std::uint32_t i0, std::uint32_t i1) {
       constexpr int k_mask = decltype(mask_c)::value;
       const double* px = &pos[0].x;
       const __m512d zero = _mm512_setzero_pd();
       const __m512d tol = _mm512_set1_pd(1.0 + 1e-14);
       const __m256i iota = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-      constexpr int hstride = static_cast<int>(sizeof(ContactHistory) / sizeof(std::int32_t));
-      const __m256i hidx = _mm256_mullo_epi32(iota, _mm256_set1_epi32(hstride));
       // d > l/2 ? d - l : (d < -l/2 ? d + l : d), as rows()' wrap().
       auto wrap = [&](__m512d d, double l) {
         const __m512d lv = _mm512_set1_pd(l);
@@ -756,10 +754,9 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
                                             _mm512_mask_i32gather_pd(zero, live, jv, radius, 8));
         const __mmask8 far =
             _mm512_cmp_pd_mask(d2, _mm512_mul_pd(_mm512_mul_pd(reach, reach), tol), _CMP_GT_OQ);
-        const __m256i fl = _mm256_mmask_i32gather_epi32(
-            _mm256_setzero_si256(), live, hidx, reinterpret_cast<const int*>(&history[k].flags), 4);
-        const __mmask8 held = _mm256_test_epi32_mask(fl, fl);
-        __mmask8 keep = live & (held | static_cast<__mmask8>(~far));
+        const __m128i fl = _mm_maskz_loadu_epi8(live, reinterpret_cast<const char*>(held + k));
+        const auto memory = static_cast<__mmask8>(_mm_test_epi8_mask(fl, fl));
+        __mmask8 keep = live & (memory | static_cast<__mmask8>(~far));
         if (any_removed) {
           alignas(32) std::uint32_t li[8], lj[8];
           _mm256_store_si256(reinterpret_cast<__m256i*>(li), iv);
@@ -899,6 +896,7 @@ void wall_forces_block(const Model& m, State& s) {
   const auto nmat = static_cast<std::uint32_t>(m.nmat());
   Vec3* force = p.force.data();
   Vec3* torque = p.torque.data();
+  Held* const wall_held = wl.held.data();  // (WallList::held: the candidates' memory flags)
 #pragma omp parallel if (n > k_parallel_min)
   {
     PairBlock b;
@@ -911,11 +909,13 @@ void wall_forces_block(const Model& m, State& s) {
         ContactHistory& h = wl.history[k];
         if (b.active[l] == 0.0) {
           h = ContactHistory{};
+          wall_held[k] = Held::no;
           continue;
         }
         force[i] += get3(b.force, l);
         torque[i] += get3(b.torque_i, l);
         store_memory<NM, RM>(h, b, l);
+        wall_held[k] = Held::yes;
       }
       b.count = 0;
     };
@@ -936,8 +936,17 @@ void wall_forces_block(const Model& m, State& s) {
       const Vec3 x = p.pos[i];
       for (std::uint32_t k = wl.begin[i]; k < wl.begin[i + 1] && wl.elem[k] < mesh0; ++k) {
         const std::uint32_t e = wl.elem[k];
-        ContactHistory& h = wl.history[k];
-        const bool held = NM == NormalModel::jkr && h.active();  // JKR: held below contact
+        // The candidate's memory flag, not its history (a cache line each, most of them not
+        // touching): the history is read when the candidate goes into a block or is cleared.
+        const bool memory = wall_held[k] == Held::yes;
+        const bool holds = NM == NormalModel::jkr && memory;  // JKR: held below contact
+        // Cleared when the candidate is apart (a history without flags is zero already).
+        auto clear = [&] {
+          if (memory) {
+            wl.history[k] = ContactHistory{};
+            wall_held[k] = Held::no;
+          }
+        };
         WallCommon common;
         WallHit hit;
         if (e >= cyl0) {
@@ -945,8 +954,8 @@ void wall_forces_block(const Model& m, State& s) {
           // rest take the whole hit here, inline (element_hit()'s for a cylinder), so the
           // compiler shares the distance's operations between the two.
           const CylinderWall& cw = m.cylinders[e - cyl0];
-          if (!held && clear_of_mantle(cw, x, ri)) {
-            if (h.flags != 0) h = ContactHistory{};  // (a history without flags is zero already)
+          if (!holds && clear_of_mantle(cw, x, ri)) {
+            clear();
             continue;
           }
           common = cw.common;
@@ -954,8 +963,8 @@ void wall_forces_block(const Model& m, State& s) {
         } else {
           hit = element_hit(m, e, x, common);
         }
-        if (ri - hit.dist < 0.0 && !held) {
-          if (h.flags != 0) h = ContactHistory{};
+        if (ri - hit.dist < 0.0 && !holds) {
+          clear();
           continue;
         }
         const int l = b.count;

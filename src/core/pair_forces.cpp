@@ -87,6 +87,7 @@ inline void add_pair(Vec3* force, Vec3* torque, PairList& pl, std::uint32_t i, s
 inline void clear_pair(PairList& pl, std::uint32_t i, std::uint32_t j, std::uint32_t k,
                        std::uint32_t end, std::vector<ContactResult>* out) {
   pl.history[k] = ContactHistory{};
+  pl.held[k] = Held::no;
   if (j >= end) pl.slot(i, k) = DeferredForce{};
   if (out) (*out)[k] = ContactResult{};
 }
@@ -143,6 +144,7 @@ void pair_forces_scalar(const Model& m, State& s, std::vector<ContactResult>* ou
         g.v_damp = (p.vel_pred[i] - cross(p.omega_pred[i], g.n) * g.lever_i) -
                    (p.vel_pred[j] + cross(p.omega_pred[j], g.n) * g.lever_j);
         const ContactResult r = contact_law<NM, RM>(g, m.pair(p.material[i], p.material[j]), h, dt);
+        pl.held[k] = h.flags != 0 ? Held::yes : Held::no;
         if (out) (*out)[k] = r;
         add_pair(p.force.data(), p.torque.data(), pl, i, j, k, i1, r.force_i, r.torque_i,
                  r.torque_j);
@@ -258,12 +260,20 @@ void with_block_kernels(PairKernel kernel, F&& f) {
 
 }  // namespace
 
+void mark_held(const std::vector<ContactHistory>& history, std::vector<Held>& held) {
+  held.resize(history.size());
+  for (std::size_t k = 0; k < history.size(); ++k)
+    held[k] = history[k].flags != 0 ? Held::yes : Held::no;
+}
+
 void pair_forces(const Model& m, State& s, PairKernel kernel, std::vector<ContactResult>* out) {
+  if (s.pairs.held.size() != s.pairs.history.size()) mark_held(s.pairs.history, s.pairs.held);
   if (kernel == PairKernel::scalar) return pair_forces_scalar_all(m, s, out);
   with_block_kernels(kernel, [&](auto k) { k.pairs(m, s, out); });
 }
 
 void wall_forces_blocks(const Model& m, State& s, PairKernel kernel) {
+  if (s.walls.held.size() != s.walls.history.size()) mark_held(s.walls.history, s.walls.held);
   with_block_kernels(kernel, [&](auto k) { k.walls(m, s); });
 }
 

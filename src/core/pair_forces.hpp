@@ -47,6 +47,11 @@ inline void add_deferred_of(const PairList& pl, std::size_t i, Vec3& f, Vec3& t)
 // Chunk size, zeroed deferred slots and the cross-chunk index of a freshly built pair list.
 void index_pair_chunks(PairList& pairs, std::size_t n);
 
+// PairList::held or WallList::held from the histories, for a list built or edited by hand (the
+// rebuild and the force kernels keep them; a kernel given a list whose `held` has the wrong size
+// calls this first).
+void mark_held(const std::vector<ContactHistory>& history, std::vector<Held>& held);
+
 // Each thread's share of the particles in the phases that go particle by particle (walls,
 // pairs, the kicks and the drift): whole chunks, contiguous, of about equal work (pairs, wall
 // candidates and particles), the same in every phase so that a particle's data stays in the

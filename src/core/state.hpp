@@ -17,6 +17,10 @@ inline constexpr long k_parallel_min = 256;
 
 inline constexpr std::uint32_t k_no_index = 0xffffffffu;
 
+// A pair's entry in PairList::held: a byte, but not a character type, whose stores the compiler
+// would have to assume change any other array (and reload what it holds in registers).
+enum class Held : std::uint8_t { no = 0, yes = 1 };
+
 // What a pair hands its j particle when j sits in a later chunk than i (see PairList).
 struct DeferredForce {
   Vec3 force_i;   // force on i (j gets the opposite)
@@ -35,10 +39,14 @@ struct DeferredForce {
 // a row's crossing pairs are its tail; their slots are numbered row after row, and pair k of
 // row i has slot k + cross_off[i] (unsigned arithmetic, modulo 2^32).
 struct PairList {
-  std::vector<std::uint32_t> begin;        // (n + 1) first pair of particle i
-  std::vector<std::uint32_t> j;            // (npair) partner of the pair
-  std::vector<std::uint32_t> row;          // (npair) the pair's particle i (its row)
-  std::vector<ContactHistory> history;     // (npair)
+  std::vector<std::uint32_t> begin;     // (n + 1) first pair of particle i
+  std::vector<std::uint32_t> j;         // (npair) partner of the pair
+  std::vector<std::uint32_t> row;       // (npair) the pair's particle i (its row)
+  std::vector<ContactHistory> history;  // (npair)
+  // (npair) 1 where the pair has contact memory (history[k].flags != 0), kept with it by every
+  // path that writes a pair's history: the pair scan reads one byte per listed pair instead of
+  // pulling each history's 64-byte line through the cache (most listed pairs are not touching).
+  std::vector<Held> held;
   std::vector<DeferredForce> deferred;     // (ncross) one slot per pair crossing chunks
   std::vector<std::uint32_t> cross_off;    // (n) slot of a row's crossing pair minus its index
   std::vector<std::uint32_t> cross_begin;  // (n + 1) cross-chunk pairs in which particle is j
@@ -61,6 +69,7 @@ struct WallList {
   std::vector<std::uint32_t> begin;     // (n + 1)
   std::vector<std::uint32_t> elem;      // (nwc) wall element (planes, ..., mesh triangles)
   std::vector<ContactHistory> history;  // (nwc)
+  std::vector<Held> held;               // (nwc) as PairList::held, for the wall loops
 };
 
 // Named phases of step(), timed; run.json reports the split.

@@ -73,10 +73,12 @@ void wall_forces_impl(const Model& m, State& s, bool meshes_only) {
       Vec3 f = meshes_only ? p.force[i] : m.gravity * p.mass[i];
       Vec3 t = meshes_only ? p.torque[i] : Vec3{};
       const double ri = p.radius[i];
-      auto apply = [&](const WallHit& hit, const WallCommon& common, ContactHistory& h) {
+      auto apply = [&](const WallHit& hit, const WallCommon& common, std::uint32_t kc) {
+        ContactHistory& h = wl.history[kc];
         const double overlap = ri - hit.dist;
         if (overlap < 0.0 && !(NM == NormalModel::jkr && h.active())) {
           if (h.flags != 0) h = ContactHistory{};  // (a history without flags is zero already)
+          wl.held[kc] = Held::no;
           return;
         }
         ContactGeometry g;
@@ -94,6 +96,7 @@ void wall_forces_impl(const Model& m, State& s, bool meshes_only) {
         PairParams pp = m.pair(p.material[i], common.material);
         if (common.frictionless) pp.mu_s = pp.mu_r = 0.0;
         const ContactResult r = contact_law<NM, RM>(g, pp, h, dt);
+        wl.held[kc] = h.flags != 0 ? Held::yes : Held::no;
         f += r.force_i;
         t += r.torque_i;
       };
@@ -102,7 +105,7 @@ void wall_forces_impl(const Model& m, State& s, bool meshes_only) {
         if (e < mesh0) {
           WallCommon common;
           const WallHit hit = element_hit(m, e, p.pos[i], common);
-          apply(hit, common, wl.history[k]);
+          apply(hit, common, k);
           ++k;
           continue;
         }
@@ -119,10 +122,12 @@ void wall_forces_impl(const Model& m, State& s, bool meshes_only) {
         const MeshWall& mesh = m.meshes[mk];
         mesh_hits(mesh, s.mesh_vertices[mk], s.time, p.pos[i], ri + gap, tris, hits, use);
         for (std::size_t q = 0; q < cnt; ++q) {
-          if (use[q])
-            apply(hits[q], mesh.common, wl.history[k + q]);
-          else
+          if (use[q]) {
+            apply(hits[q], mesh.common, k + static_cast<std::uint32_t>(q));
+          } else {
             wl.history[k + q] = ContactHistory{};
+            wl.held[k + q] = Held::no;
+          }
         }
         k = k2;
       }
@@ -136,6 +141,7 @@ void wall_forces_impl(const Model& m, State& s, bool meshes_only) {
 
 void wall_forces(const Model& m, State& s, PairKernel kernel) {
   with_contact_models(m.normal, m.rolling, [&]<NormalModel NM, RollingModel RM>() {
+    if (s.walls.held.size() != s.walls.history.size()) mark_held(s.walls.history, s.walls.held);
     if (kernel == PairKernel::scalar) return wall_forces_impl<NM, RM>(m, s, false);
     wall_forces_blocks(m, s, kernel);
     if (!m.meshes.empty()) wall_forces_impl<NM, RM>(m, s, true);
@@ -751,9 +757,10 @@ std::size_t engine_bytes(const State& s) {
   b += s.p.spare_bytes() + bytes_of(s.bodies);
   const PairList& pl = s.pairs;
   b += bytes_of(pl.begin) + bytes_of(pl.j) + bytes_of(pl.row) + bytes_of(pl.history) +
-       bytes_of(pl.deferred) + bytes_of(pl.cross_begin) + bytes_of(pl.cross_slot) +
-       bytes_of(pl.cross_off);
-  b += bytes_of(s.walls.begin) + bytes_of(s.walls.elem) + bytes_of(s.walls.history);
+       bytes_of(pl.held) + bytes_of(pl.deferred) + bytes_of(pl.cross_begin) +
+       bytes_of(pl.cross_slot) + bytes_of(pl.cross_off);
+  b += bytes_of(s.walls.begin) + bytes_of(s.walls.elem) + bytes_of(s.walls.history) +
+       bytes_of(s.walls.held);
   b += bytes_of(s.grid.first) + bytes_of(s.grid.last) + bytes_of(s.grid.occupied);
   b += bytes_of(s.scratch_new_index) + bytes_of(s.scratch_order) + bytes_of(s.scratch_sort) +
        bytes_of(s.scratch_spheres.x) + bytes_of(s.scratch_spheres.y) +

@@ -2,8 +2,11 @@
 // lists are rebuilt every step (particles re-sorted, pair orientation possibly swapped) or never.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "core/neighbour.hpp"
 #include "core/step.hpp"
+#include "physics/jkr.hpp"
 #include "support/scenario.hpp"
 
 namespace pdem::test {
@@ -53,6 +56,12 @@ std::vector<Vec3> run(bool rebuild_every_step, bool swap_order, bool insert = fa
       out.push_back(s.p.torque[i]);
     }
     if ((index_of(s, 0) < index_of(s, 1)) != order0) swapped = true;
+    // The pair scan's flags (PairList::held) say what the memories say, rebuilt or not.
+    EXPECT_EQ(s.pairs.held.size(), s.pairs.history.size());
+    int held_wrong = 0;
+    for (std::size_t q = 0; q < std::min(s.pairs.held.size(), s.pairs.history.size()); ++q)
+      held_wrong += (s.pairs.held[q] == Held::yes) != s.pairs.history[q].active() ? 1 : 0;
+    EXPECT_EQ(held_wrong, 0) << "step " << k;
   }
   if (rebuild_every_step) {
     EXPECT_TRUE(swapped) << "the pair never swapped order";
@@ -82,6 +91,45 @@ TEST(HistoryCarry, ForcesDoNotDependOnInsertions) {
     const double scale = norm(ref[k]) + 1e-12;
     ASSERT_LT(norm(ref[k] - ins[k]) / scale, 1e-9) << "step " << k / 6 << " entry " << k % 6;
   }
+}
+
+// A JKR pair pulled apart holds (attracts) below contact down to its break overlap; the lists
+// rebuilt at every step must keep evaluating it there, as lists never rebuilt do (the pair scan
+// keeps a pair that is apart only while PairList::held says it has memory).
+TEST(HistoryCarry, HeldJkrPairPullsAcrossRebuilds) {
+  auto pull = [](bool rebuild_every_step) {
+    Model m = make_model({pellet_material()}, Interaction{0.3, 0.5, 0.0, 5.0, 0.0, 0.0, 1.0});
+    m.normal = NormalModel::jkr;
+    m.domain_min = Vec3{-0.05, -0.05, -0.05};
+    m.domain_max = Vec3{0.05, 0.05, 0.05};
+    m.dt = 1e-6;
+    m.skin = 1e-3;
+    const double r = 0.006;
+    const PairParams& pp = m.pair(0, 0);
+    const double delta_c = jkr::break_overlap(0.5 * r, pp.e_star, pp.gamma);  // < 0
+    // From 2 um of overlap to half the break overlap in 300 steps, the left pellet moving away.
+    const double v = (2e-6 - 0.5 * delta_c) / (300 * m.dt);
+    State s;
+    add_particle(m, s, ParticleInit{0, r, {r - 1e-6, 0, 0}, {}, {}, true, -1});
+    add_particle(m, s, ParticleInit{0, r, {-r + 1e-6, 0, 0}, {-v, 0, 0}, {}, true, -1});
+    initialize(m, s);
+    std::vector<double> fx;  // every step: the force on particle 0 along x
+    int pulled_apart = 0;    // steps with the surfaces apart and the pair attracting
+    for (int k = 0; k < 300; ++k) {
+      if (rebuild_every_step) s.needs_rebuild = true;
+      step(m, s);
+      const double f = s.p.force[index_of(s, 0)].x;
+      const double gap = norm(s.p.pos[0] - s.p.pos[1]) - 2 * r;
+      if (gap > 0.0 && f < 0.0) ++pulled_apart;
+      fx.push_back(f);
+    }
+    EXPECT_GT(pulled_apart, 50) << "rebuild every step " << rebuild_every_step;
+    return fx;
+  };
+  const std::vector<double> ref = pull(false), reb = pull(true);
+  ASSERT_EQ(ref.size(), reb.size());
+  for (std::size_t k = 0; k < ref.size(); ++k)
+    ASSERT_LT(std::abs(ref[k] - reb[k]), 1e-9 * std::abs(ref[k]) + 1e-12) << "step " << k;
 }
 
 }  // namespace

@@ -203,6 +203,7 @@ Coverage compare(NormalModel nm, RollingModel rm, bool periodic, std::uint32_t s
   }
   EXPECT_EQ(sum_mismatches, 0) << "particles whose force sums differ from the scalar path's";
   EXPECT_EQ(sum_wrong, 0) << "force sums that are not the sums of their pairs' results";
+  int held_wrong = 0;  // PairList::held not what the histories say (the scan would skip a pair)
   for (std::size_t k = 0; k < pl.j.size(); ++k) {
     const ContactResult& a = res_ref[k];
     const ContactResult& b = res[k];
@@ -212,12 +213,15 @@ Coverage compare(NormalModel nm, RollingModel rm, bool periodic, std::uint32_t s
                              same_bits(a.torque_j, b.torque_j) &&
                              same_bits(a.normal_force, b.normal_force);
     const bool memory_same = same_memory(ha, hb);
+    held_wrong += (ref.pairs.held[k] == Held::yes) != ha.active() ? 1 : 0;
+    held_wrong += (s.pairs.held[k] == Held::yes) != hb.active() ? 1 : 0;
     if (!(result_same && memory_same) && cov.mismatches++ == 0)
       ADD_FAILURE() << "pair " << k << ": force x " << a.force_i.x << " (scalar) vs " << b.force_i.x
                     << " (block), root " << ha.root << " vs " << hb.root;
     if (norm2(a.force_i) > 0.0) ++cov.contacts;
     if (a.normal_force < 0.0) ++cov.pulling;
   }
+  EXPECT_EQ(held_wrong, 0);
   return cov;
 }
 
@@ -287,6 +291,7 @@ WallCoverage compare_walls(NormalModel nm, RollingModel rm, std::uint32_t seed, 
   WallList& wl = s.walls;
   for (auto& h : wl.history)
     if (d.u() >= 0.5) h = d.memory(nm);  // running (else a new contact, or none)
+  mark_held(wl.history, wl.held);        // (edited by hand: the flags follow)
   EXPECT_GT(wl.elem.size(), 300u);
   State ref = s;
   wall_forces(m, ref, PairKernel::scalar);
@@ -302,6 +307,11 @@ WallCoverage compare_walls(NormalModel nm, RollingModel rm, std::uint32_t seed, 
     const ContactHistory &ha = ref.walls.history[k], &hb = wl.history[k];
     if (!same_memory(ha, hb) && cov.mismatches++ == 0)
       ADD_FAILURE() << "wall contact " << k << ": memory differs";
+    // WallList::held says what the memories say (the wall loops read it instead).
+    if (((ref.walls.held[k] == Held::yes) != ha.active() ||
+         (wl.held[k] == Held::yes) != hb.active()) &&
+        cov.mismatches++ == 0)
+      ADD_FAILURE() << "wall contact " << k << ": held flag differs from its memory";
     if (ha.flags != 0) ++cov.contacts;
   }
   return cov;
