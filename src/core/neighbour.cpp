@@ -428,6 +428,13 @@ void rebuild_neighbours(const Model& model, State& s) {
   const long nl = static_cast<long>(n);
 #pragma omp parallel for schedule(static) if (nl > k_parallel_min)
   for (long k = 0; k < nl; ++k) new_index[order[k]] = static_cast<std::uint32_t>(k);
+  if (s.walls_fused)  // the particles whose walls the wall stage still owes, by their new index
+    for (auto& v : s.scratch_past_walls) {
+      std::size_t kept = 0;
+      for (const std::uint32_t i : v)
+        if (new_index[i] != k_no_index) v[kept++] = new_index[i];
+      v.resize(kept);
+    }
   std::vector<std::uint32_t> cell_sorted(n);  // cell of each particle in the new order
   for (std::size_t k = 0; k < n; ++k) {
     const std::uint32_t c = cell_of[order[k]];

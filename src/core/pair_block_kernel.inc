@@ -883,42 +883,136 @@ void pair_forces_blocks(const Model& m, State& s, std::vector<ContactResult>* ou
   });
 }
 
+// One thread's non-mesh wall contacts in blocks, particle by particle: particle(i) adds lanes for
+// i's touching (or JKR-held) analytic candidates in candidate order and clears the others'
+// memory; a full block is evaluated and added to the particles, so each particle's contacts are
+// added in candidate order, as wall_forces_impl() adds them. The block's other lanes change
+// nothing in a lane's result: which particles share a block changes no bit.
+template <NormalModel NM, RollingModel RM>
+class WallBlocks {
+ public:
+  WallBlocks(const Model& m, State& s)
+      : m_(m),
+        s_(s),
+        wl_(s.walls),
+        mesh0_(m.mesh_first(0)),
+        cyl0_(m.cyl0()),
+        nmat_(static_cast<std::uint32_t>(m.nmat())),
+        bodies_(s.bodies.size() == s.p.size() ? s.bodies.data() : nullptr),
+        force_(s.p.force.data()),
+        torque_(s.p.torque.data()),
+        held_(s.walls.held.data()) {}
+
+  // Particle i's analytic wall contacts added to its force and torque (set before: gravity).
+  // (Inlined into the callers' loops: a call per particle cost the stage ~10 %.)
+  __attribute__((always_inline)) void particle(std::uint32_t i) {
+    const Particles& p = s_.p;
+    WallList& wl = wl_;
+    if (wl.begin[i] == wl.begin[i + 1]) return;
+    const double ri = p.radius[i];
+    const Vec3 x = p.pos[i];
+    for (std::uint32_t k = wl.begin[i]; k < wl.begin[i + 1] && wl.elem[k] < mesh0_; ++k) {
+      const std::uint32_t e = wl.elem[k];
+      // The candidate's memory flag, not its history (a cache line each, most of them not
+      // touching): the history is read when the candidate goes into a block or is cleared.
+      const bool memory = held_[k] == Held::yes;
+      const bool holds = NM == NormalModel::jkr && memory;  // JKR: held below contact
+      // Cleared when the candidate is apart (a history without flags is zero already).
+      auto clear = [&] {
+        if (memory) {
+          wl.history[k] = ContactHistory{};
+          held_[k] = Held::no;
+        }
+      };
+      WallCommon common;
+      WallHit hit;
+      if (e >= cyl0_) {
+        // Most candidates are rolls the particle is not touching: their distance only. The
+        // rest take the whole hit here, inline (element_hit()'s for a cylinder), so the
+        // compiler shares the distance's operations between the two.
+        const CylinderWall& cw = m_.cylinders[e - cyl0_];
+        if (!holds && clear_of_mantle(cw, x, ri)) {
+          clear();
+          continue;
+        }
+        common = cw.common;
+        hit = hit_cylinder(cw, x);
+      } else {
+        hit = element_hit(m_, e, x, common);
+      }
+      if (ri - hit.dist < 0.0 && !holds) {
+        clear();
+        continue;
+      }
+      PairBlock& b = b_;
+      const int l = b.count;
+      b.pair[l] = k;
+      b.i[l] = i;
+      b.param[l] = p.material[i] * nmat_ + common.material;
+      b.fric[l] = common.frictionless ? 1.0 : 0.0;
+      b.nx[l] = hit.n.x;
+      b.ny[l] = hit.n.y;
+      b.nz[l] = hit.n.z;
+      b.dist[l] = hit.dist;
+      b.vj[0][l] = hit.velocity.x;
+      b.vj[1][l] = hit.velocity.y;
+      b.vj[2][l] = hit.velocity.z;
+      b.wj[0][l] = hit.omega.x;
+      b.wj[1][l] = hit.omega.y;
+      b.wj[2][l] = hit.omega.z;
+      if (++b.count == k_block_lanes) flush();
+    }
+  }
+
+  // The lanes still waiting, evaluated.
+  void finish() {
+    if (b_.count > 0) flush();
+  }
+
+ private:
+  void flush() {
+    PairBlock& b = b_;
+    pad_block<true>(b);
+    gather_block<NM, RM, true>(b, s_.p, bodies_, m_.pairs.data(), wl_.history.data());
+    evaluate_pair_block<NM, RM, true>(b, m_.dt);
+    for (int l = 0; l < b.count; ++l) {
+      const std::uint32_t k = b.pair[l], i = b.i[l];
+      ContactHistory& h = wl_.history[k];
+      if (b.active[l] == 0.0) {
+        h = ContactHistory{};
+        held_[k] = Held::no;
+        continue;
+      }
+      force_[i] += get3(b.force, l);
+      torque_[i] += get3(b.torque_i, l);
+      store_memory<NM, RM>(h, b, l);
+      held_[k] = Held::yes;
+    }
+    b.count = 0;
+  }
+
+  const Model& m_;
+  State& s_;
+  WallList& wl_;
+  const std::uint32_t mesh0_, cyl0_, nmat_;
+  const BodyRecord* bodies_;
+  Vec3* force_;
+  Vec3* torque_;
+  Held* held_;
+  PairBlock b_;
+};
+
 // Gravity and the non-mesh wall contacts, in blocks: each particle's force starts at gravity and
-// its contacts are added in candidate order, as wall_forces_impl() adds them.
+// its contacts are added in candidate order (WallBlocks).
 template <NormalModel NM, RollingModel RM>
 void wall_forces_block(const Model& m, State& s) {
   Particles& p = s.p;
-  WallList& wl = s.walls;
   const long n = static_cast<long>(p.size());
-  const double dt = m.dt;
-  const std::uint32_t mesh0 = m.mesh_first(0), cyl0 = m.cyl0();
-  const BodyRecord* bodies = s.bodies.size() == p.size() ? s.bodies.data() : nullptr;
-  const auto nmat = static_cast<std::uint32_t>(m.nmat());
   Vec3* force = p.force.data();
   Vec3* torque = p.torque.data();
-  Held* const wall_held = wl.held.data();  // (WallList::held: the candidates' memory flags)
 #pragma omp parallel if (n > k_parallel_min)
   {
-    PairBlock b;
-    auto flush = [&] {
-      pad_block<true>(b);
-      gather_block<NM, RM, true>(b, p, bodies, m.pairs.data(), wl.history.data());
-      evaluate_pair_block<NM, RM, true>(b, dt);
-      for (int l = 0; l < b.count; ++l) {
-        const std::uint32_t k = b.pair[l], i = b.i[l];
-        ContactHistory& h = wl.history[k];
-        if (b.active[l] == 0.0) {
-          h = ContactHistory{};
-          wall_held[k] = Held::no;
-          continue;
-        }
-        force[i] += get3(b.force, l);
-        torque[i] += get3(b.torque_i, l);
-        store_memory<NM, RM>(h, b, l);
-        wall_held[k] = Held::yes;
-      }
-      b.count = 0;
-    };
+    auto walls = std::make_unique<WallBlocks<NM, RM>>(m, s);  // (a PairBlock: 12 kB)
     // This thread's particles (thread_share(): the same as in the other phases).
     const ParticleShare share = thread_share(s, omp_get_thread_num(), omp_get_num_threads());
     const bool preset = s.forces_preset;  // (State: the drift pass set them already)
@@ -931,61 +1025,9 @@ void wall_forces_block(const Model& m, State& s) {
         force[i] = m.gravity * p.mass[i];
         torque[i] = Vec3{};
       }
-      if (wl.begin[i] == wl.begin[i + 1]) continue;
-      const double ri = p.radius[i];
-      const Vec3 x = p.pos[i];
-      for (std::uint32_t k = wl.begin[i]; k < wl.begin[i + 1] && wl.elem[k] < mesh0; ++k) {
-        const std::uint32_t e = wl.elem[k];
-        // The candidate's memory flag, not its history (a cache line each, most of them not
-        // touching): the history is read when the candidate goes into a block or is cleared.
-        const bool memory = wall_held[k] == Held::yes;
-        const bool holds = NM == NormalModel::jkr && memory;  // JKR: held below contact
-        // Cleared when the candidate is apart (a history without flags is zero already).
-        auto clear = [&] {
-          if (memory) {
-            wl.history[k] = ContactHistory{};
-            wall_held[k] = Held::no;
-          }
-        };
-        WallCommon common;
-        WallHit hit;
-        if (e >= cyl0) {
-          // Most candidates are rolls the particle is not touching: their distance only. The
-          // rest take the whole hit here, inline (element_hit()'s for a cylinder), so the
-          // compiler shares the distance's operations between the two.
-          const CylinderWall& cw = m.cylinders[e - cyl0];
-          if (!holds && clear_of_mantle(cw, x, ri)) {
-            clear();
-            continue;
-          }
-          common = cw.common;
-          hit = hit_cylinder(cw, x);
-        } else {
-          hit = element_hit(m, e, x, common);
-        }
-        if (ri - hit.dist < 0.0 && !holds) {
-          clear();
-          continue;
-        }
-        const int l = b.count;
-        b.pair[l] = k;
-        b.i[l] = i;
-        b.param[l] = p.material[i] * nmat + common.material;
-        b.fric[l] = common.frictionless ? 1.0 : 0.0;
-        b.nx[l] = hit.n.x;
-        b.ny[l] = hit.n.y;
-        b.nz[l] = hit.n.z;
-        b.dist[l] = hit.dist;
-        b.vj[0][l] = hit.velocity.x;
-        b.vj[1][l] = hit.velocity.y;
-        b.vj[2][l] = hit.velocity.z;
-        b.wj[0][l] = hit.omega.x;
-        b.wj[1][l] = hit.omega.y;
-        b.wj[2][l] = hit.omega.z;
-        if (++b.count == k_block_lanes) flush();
-      }
+      walls->particle(i);
     }
-    if (b.count > 0) flush();
+    walls->finish();
   }
 }
 
@@ -994,12 +1036,35 @@ void wall_forces_blocks(const Model& m, State& s) {
                       [&]<NormalModel NM, RollingModel RM>() { wall_forces_block<NM, RM>(m, s); });
 }
 
+// WallStream (core/pair_forces.hpp) over WallBlocks.
+template <NormalModel NM, RollingModel RM>
+class WallStreamBlocks final : public WallStream {
+ public:
+  WallStreamBlocks(const Model& m, State& s) : walls_(m, s) {}
+  void add(std::uint32_t i) override { walls_.particle(i); }
+  void add_range(std::uint32_t first, std::uint32_t last, const bool* skip) override {
+    for (std::uint32_t i = first; i < last; ++i)
+      if (!skip[i - first]) walls_.particle(i);
+  }
+  void finish() override { walls_.finish(); }
+
+ private:
+  WallBlocks<NM, RM> walls_;
+};
+
 // This instruction set's entry points, for the dispatch in core/pair_forces.cpp.
 struct BlockKernels {
   static void pairs(const Model& m, State& s, std::vector<ContactResult>* out) {
     pair_forces_blocks(m, s, out);
   }
   static void walls(const Model& m, State& s) { PDEM_PAIR_ISA::wall_forces_blocks(m, s); }
+  static std::unique_ptr<WallStream> wall_stream(const Model& m, State& s) {
+    std::unique_ptr<WallStream> out;
+    with_contact_models(m.normal, m.rolling, [&]<NormalModel NM, RollingModel RM>() {
+      out = std::make_unique<WallStreamBlocks<NM, RM>>(m, s);
+    });
+    return out;
+  }
 };
 
 }  // namespace pdem::PDEM_PAIR_ISA

@@ -272,6 +272,12 @@ void pair_forces(const Model& m, State& s, PairKernel kernel, std::vector<Contac
   with_block_kernels(kernel, [&](auto k) { k.pairs(m, s, out); });
 }
 
+std::unique_ptr<WallStream> make_wall_stream(const Model& m, State& s, PairKernel kernel) {
+  std::unique_ptr<WallStream> out;
+  with_block_kernels(kernel, [&](auto k) { out = k.wall_stream(m, s); });
+  return out;
+}
+
 void wall_forces_blocks(const Model& m, State& s, PairKernel kernel) {
   if (s.walls.held.size() != s.walls.history.size()) mark_held(s.walls.history, s.walls.held);
   with_block_kernels(kernel, [&](auto k) { k.walls(m, s); });

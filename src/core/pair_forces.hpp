@@ -2,6 +2,8 @@
 // an order that does not depend on the thread count (core/state.hpp, PairList).
 #pragma once
 
+#include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "core/model.hpp"
@@ -31,6 +33,23 @@ void pair_forces(const Model& model, State& state, PairKernel kernel = PairKerne
 // the pair kernel `kernel` (not scalar): sets each particle's force and torque (zero for removed
 // particles). core/step.hpp's wall_forces() adds the meshes.
 void wall_forces_blocks(const Model& model, State& state, PairKernel kernel = PairKernel::block);
+
+// The wall stage of wall_forces_blocks() for particles handed one at a time, by one thread:
+// add(i) adds particle i's contacts with every wall element but mesh triangles to its force and
+// torque (which must hold gravity and zero: State::forces_preset), the same bits as the stage;
+// the contacts are evaluated in blocks as they fill, the rest at finish(). Several streams may
+// run at once on different particles. The first pass of a step uses one per thread (step.cpp).
+// WallList::held must match the histories (as the rebuild leaves it: mark_held()).
+class WallStream {
+ public:
+  virtual ~WallStream() = default;
+  virtual void add(std::uint32_t i) = 0;
+  // Particles first .. last - 1 but those with skip[i - first] set.
+  virtual void add_range(std::uint32_t first, std::uint32_t last, const bool* skip) = 0;
+  virtual void finish() = 0;
+};
+std::unique_ptr<WallStream> make_wall_stream(const Model& model, State& state,
+                                             PairKernel kernel = PairKernel::block);
 
 // The j shares of the pairs crossing chunks, each particle's in ascending pair order.
 void add_deferred_forces(State& state);

@@ -132,6 +132,10 @@ struct State {
   // The step's first pass has set every force to gravity and every torque to zero (zero both for
   // removed particles), as the wall stage would begin: it skips that (one pass fewer).
   bool forces_preset = false;
+  // The step's first pass has also added the non-mesh wall contacts of every particle within its
+  // wall share (the others: scratch_past_walls, remapped by a rebuild): the wall stage does the
+  // rest (step.cpp).
+  bool walls_fused = false;
   Balance balance;
   std::size_t removed_pending = 0;  // flagged k_removed, dropped at the next rebuild
   double rebuild_time = 0.0;        // s, time of the last rebuild (moving meshes trigger the next)
@@ -156,6 +160,7 @@ struct State {
   // by the drift pass)
   std::vector<std::vector<std::uint32_t>> scratch_past, scratch_past_walls;
   std::int64_t lists_kept = 0;  // steps on which particles had left their shares, lists held
+  std::int64_t walls_in_first_pass = 0;  // steps whose first pass did the walls (walls_fused)
   OldLists old_lists;
   std::vector<std::vector<std::uint32_t>> scratch_rows;        // (nchunk)(*) pair rows being built
   std::vector<std::vector<std::uint32_t>> scratch_wall_cands;  // (nelem)(*) rebuild: candidates

@@ -3,8 +3,10 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
+#include <memory>
 
 #include "core/neighbour.hpp"
 #include "core/pair_forces.hpp"
@@ -137,6 +139,23 @@ void wall_forces_impl(const Model& m, State& s, bool meshes_only) {
   }
 }
 
+// The wall stage after a first pass that did the analytic walls of the particles within their
+// wall shares (State::walls_fused): theirs for the particles past them (few; the indices as a
+// rebuild left them), then every particle's mesh contacts, as wall_forces() adds them.
+void wall_forces_after_fused(const Model& m, State& s) {
+  std::unique_ptr<WallStream> walls = make_wall_stream(m, s);
+  for (const auto& v : s.scratch_past_walls)
+    for (const std::uint32_t i : v)
+      if (!(s.p.flags[i] & k_removed)) walls->add(i);
+  walls->finish();
+  if (m.meshes.empty()) return;
+  with_contact_models(m.normal, m.rolling, [&]<NormalModel NM, RollingModel RM>() {
+    wall_forces_impl<NM, RM>(m, s, true);
+  });
+}
+
+bool g_fused_walls = true;  // use_fused_walls()
+
 }  // namespace
 
 void wall_forces(const Model& m, State& s, PairKernel kernel) {
@@ -155,8 +174,14 @@ namespace {
 void compute_contacts(const Model& m, State& s) {
   {
     PhaseTimer pt(s, k_wall_forces);
-    wall_forces(m, s);
+    if (s.walls_fused) {
+      wall_forces_after_fused(m, s);
+      s.walls_in_first_pass += 1;
+    } else {
+      wall_forces(m, s);
+    }
     s.forces_preset = false;
+    s.walls_fused = false;
   }
   PhaseTimer pt(s, k_pair_forces);
   pair_forces(m, s);
@@ -514,12 +539,19 @@ bool kick_drift_sense(const Model& m, State& s) {
 #if PDEM_DRIFT_V4
   const bool drift_v4 = drift_vector_supported() && !g_scalar_drift;
 #endif
+  // The analytic walls in this pass, window by window right after the drift, while the
+  // particles' data are in the cache: exact for every particle still within its wall share (its
+  // lists hold every element it can touch, rebuilt or not); those past it wait for the wall
+  // stage (State::walls_fused). Not on steps that rebuild anyway or without shares.
+  const WallList& wl = s.walls;
+  const bool fuse = g_fused_walls && test && !s.needs_rebuild && wl.begin.size() == p.size() + 1 &&
+                    wl.held.size() == wl.history.size();
 #pragma omp parallel reduction(| : any, moved) reduction(max : d2max) if (n > k_parallel_min)
   {
-    bool continue_scalar = true;
     const ParticleShare share = thread_share(s, omp_get_thread_num(), omp_get_num_threads());
     auto& past = s.scratch_past[static_cast<std::size_t>(omp_get_thread_num())];
     auto& past_w = s.scratch_past_walls[static_cast<std::size_t>(omp_get_thread_num())];
+    const std::unique_ptr<WallStream> walls = fuse ? make_wall_stream(m, s) : nullptr;
     auto one = [&](std::size_t i) {
       Vec3 f = p.force[i], t = p.torque[i];
       if (pending && pl.cross_begin[i] != pl.cross_begin[i + 1]) add_deferred_of(pl, i, f, t);
@@ -554,16 +586,35 @@ bool kick_drift_sense(const Model& m, State& s) {
         }
       }
     };
+    auto drift = [&](std::size_t first, std::size_t last) {
 #if PDEM_DRIFT_V4
-    if (drift_v4) {
-      const DriftPass dp{pending, test, carried, where.data(), lim, lim_w};
-      kick_drift_v4(m, s, dp, share.first, share.last, past, past_w, any, moved, d2max, one);
-      continue_scalar = false;
-    }
+      if (drift_v4) {
+        const DriftPass dp{pending, test, carried, where.data(), lim, lim_w};
+        kick_drift_v4(m, s, dp, first, last, past, past_w, any, moved, d2max, one);
+        return;
+      }
 #endif
-    if (continue_scalar)
-      for (std::size_t i = share.first; i < share.last; ++i) one(i);
+      for (std::size_t i = first; i < last; ++i) one(i);
+    };
+    if (!walls) {
+      drift(share.first, share.last);
+    } else {
+      constexpr std::size_t k_window = 2048;  // particles (under 1 MB of their arrays)
+      std::array<bool, k_window> skip{};
+      for (std::size_t w0 = share.first; w0 < share.last; w0 += k_window) {
+        const std::size_t w1 = std::min<std::size_t>(share.last, w0 + k_window);
+        const std::size_t seen = past_w.size();
+        drift(w0, w1);
+        for (std::size_t i = w0; i < w1; ++i)
+          skip[i - w0] = where[i] != 0 || (p.flags[i] & k_removed) != 0;
+        for (std::size_t q = seen; q < past_w.size(); ++q) skip[past_w[q] - w0] = true;
+        walls->add_range(static_cast<std::uint32_t>(w0), static_cast<std::uint32_t>(w1),
+                         skip.data());
+      }
+      walls->finish();
+    }
   }
+  s.walls_fused = fuse;
   s.kick_pending = false;
   s.forces_preset = true;
   if (any) take_sensed(m, s);
@@ -721,6 +772,10 @@ void step(const Model& m, State& s, bool defer_kick) {
 
 void use_scalar_drift(bool scalar) {
   g_scalar_drift = scalar;
+}
+
+void use_fused_walls(bool fused) {
+  g_fused_walls = fused;
 }
 
 bool drift_vector_supported() {

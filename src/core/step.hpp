@@ -26,6 +26,10 @@ void finish_step(const Model& model, State& state);
 // body; use_scalar_drift(true) runs the scalar body everywhere (the reference, for tests).
 bool drift_vector_supported();
 void use_scalar_drift(bool scalar);
+// The analytic walls of the particles within their wall shares evaluated in the first pass, as
+// the drift leaves each window of particles (the default): the same bits as the wall stage after
+// it (use_fused_walls(false), the reference for tests). State::walls_fused.
+void use_fused_walls(bool fused);
 
 // Gravity and the wall forces: each particle's force and torque set to them (the pairs add
 // theirs after). `scalar` runs contact_law() contact by contact (the reference); the block

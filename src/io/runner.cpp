@@ -134,6 +134,9 @@ nlohmann::json run_json(const Case& c, const State& s, const RunSummary& r, int 
   j["skin_steps"] = m.skin_steps;
   j["skin_check"] = m.skin_check_local ? "local" : "global";
   j["lists_kept"] = s.lists_kept;
+  // Steps whose first pass also did the analytic walls (State::walls_fused; the others: rebuilds
+  // forced by insertions or by the particles' shares missing).
+  j["walls_in_first_pass"] = s.walls_in_first_pass;
   j["engine_bytes"] = engine_bytes(s);
   {  // the physics as the case gave it, for the report and for whoever reruns it
     nlohmann::json mats = nlohmann::json::array(), inter = nlohmann::json::array();

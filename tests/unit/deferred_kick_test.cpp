@@ -7,9 +7,12 @@
 #include <omp.h>
 
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <random>
 
 #include "core/step.hpp"
+#include "geometry/mesh.hpp"
 #include "support/scenario.hpp"
 
 namespace pdem::test {
@@ -138,6 +141,60 @@ TEST(DriftPass, VectorBlocksGiveTheScalarBits) {
   EXPECT_EQ(scalar.rebuilds, vector.rebuilds);
   EXPECT_EQ(scalar.lists_kept, vector.lists_kept);
   expect_same_particles(scalar.p, vector.p);
+}
+
+// The analytic walls done in the first pass (window by window, for the particles within their
+// wall shares; the wall stage does the others after the rebuild decision) against the wall stage
+// doing them all: the crowd with JKR cohesion (contacts held apart), a spinning roll, a mesh
+// triangle the rain falls on (a particle past its wall share then rebuilds the lists), at one and
+// two threads: the same bits, step for step.
+TEST(FusedWalls, SameBitsAsTheWallStage) {
+  Model m = crowd_model();
+  m.normal = NormalModel::jkr;
+  set_pair(m, 0, 0, Interaction{0.3, 0.5, 0.0, 2.0, 0.0, 0.0, 1.0});
+  set_pair(m, 0, 1, Interaction{0.3, 0.5, 0.05, 1.0, 0.0, 0.0, 1.0});
+  m.rolling = RollingModel::constant_torque;
+  m.cylinders.push_back(
+      CylinderWall{Vec3{0.1, 0.1, 0.03}, Vec3{1, 0, 0}, 0.012, 0.2, 8.0, WallCommon{1, false}});
+  const auto stl = std::filesystem::temp_directory_path() / "pdem_fused_walls_ramp.stl";
+  std::ofstream(stl) << "solid r\n facet normal 0 0 1\n  outer loop\n"
+                        "   vertex 0.0 0.1 0.15\n   vertex 0.2 0.1 0.15\n"
+                        "   vertex 0.1 0.2 0.2\n  endloop\n endfacet\nendsolid r\n";
+  m.meshes.push_back(read_stl(stl.string(), 1.0, Vec3{}));
+  m.meshes.back().common.material = 1;
+  for (const int threads : {1, 2}) {
+    omp_set_num_threads(threads);
+    use_fused_walls(false);
+    State stage = crowd(m);
+    use_fused_walls(true);
+    State fused = crowd(m);
+    std::int64_t pending = 0;  // particles left to the wall stage by a fused first pass
+    for (int k = 0; k < 1200; ++k) {
+      use_fused_walls(false);
+      step(m, stage, /*defer_kick=*/true);
+      use_fused_walls(true);
+      const std::int64_t before = fused.walls_in_first_pass;
+      step(m, fused, /*defer_kick=*/true);
+      if (fused.walls_in_first_pass > before)
+        for (const auto& v : fused.scratch_past_walls)
+          pending += static_cast<std::int64_t>(v.size());
+      ASSERT_TRUE(same_bits(stage.p.force, fused.p.force)) << "step " << k;
+      ASSERT_TRUE(same_bits(stage.walls.held, fused.walls.held)) << "step " << k;
+    }
+    finish_step(m, stage);
+    finish_step(m, fused);
+    expect_same_particles(stage.p, fused.p);
+    EXPECT_EQ(stage.rebuilds, fused.rebuilds);
+    EXPECT_EQ(stage.walls_in_first_pass, 0);
+    EXPECT_GT(fused.walls_in_first_pass, 1000) << "threads " << threads;
+    EXPECT_GT(pending, 20) << "threads " << threads;
+    EXPECT_GT(fused.rebuilds, 20);
+    int touching =
+        0;  // wall contacts at the end (roll, floor, ramp), for the comparison to mean something
+    for (const Held h : fused.walls.held) touching += h == Held::yes ? 1 : 0;
+    EXPECT_GT(touching, 30);
+  }
+  use_fused_walls(true);
 }
 
 }  // namespace
