@@ -599,7 +599,7 @@ bool kick_drift_sense(const Model& m, State& s) {
     if (!walls) {
       drift(share.first, share.last);
     } else {
-      constexpr std::size_t k_window = 2048;  // particles (under 1 MB of their arrays)
+      constexpr std::size_t k_window = 512;  // particles (~200 kB of their arrays: within L2)
       std::array<bool, k_window> skip{};
       for (std::size_t w0 = share.first; w0 < share.last; w0 += k_window) {
         const std::size_t w1 = std::min<std::size_t>(share.last, w0 + k_window);
