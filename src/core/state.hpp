@@ -17,8 +17,9 @@ inline constexpr long k_parallel_min = 256;
 
 inline constexpr std::uint32_t k_no_index = 0xffffffffu;
 
-// A pair's entry in PairList::held: a byte, but not a character type, whose stores the compiler
-// would have to assume change any other array (and reload what it holds in registers).
+// An entry of PairList::held or WallList::held: a byte, but not a character type, whose stores
+// the compiler would have to assume change any other array (and reload what it holds in
+// registers).
 enum class Held : std::uint8_t { no = 0, yes = 1 };
 
 // What a pair hands its j particle when j sits in a later chunk than i (see PairList).
