@@ -260,7 +260,7 @@ void with_block_kernels(PairKernel kernel, F&& f) {
 
 }  // namespace
 
-void mark_held(const std::vector<ContactHistory>& history, std::vector<Held>& held) {
+void mark_held(const BigVector<ContactHistory>& history, BigVector<Held>& held) {
   held.resize(history.size());
   for (std::size_t k = 0; k < history.size(); ++k)
     held[k] = history[k].flags != 0 ? Held::yes : Held::no;
@@ -289,7 +289,7 @@ void index_pair_chunks(PairList& pl, std::size_t n) {
   pl.cross_off.resize(n);
   const auto nu = static_cast<std::uint32_t>(n);
   // Rows ascend in j: a row's cross pairs are its tail from the first j past the chunk's end.
-  std::vector<std::uint32_t>& tail = pl.cross_slot;  // first cross pair of each row, for now
+  BigVector<std::uint32_t>& tail = pl.cross_slot;  // first cross pair of each row, for now
   tail.resize(n);
   std::uint32_t slots = 0;
   for (std::uint32_t i0 = 0; i0 < nu; i0 += pl.chunk) {
@@ -306,7 +306,7 @@ void index_pair_chunks(PairList& pl, std::size_t n) {
   pl.deferred.assign(slots, DeferredForce{});
   for (std::size_t i = 0; i < n; ++i) pl.cross_begin[i + 1] += pl.cross_begin[i];
   std::vector<std::uint32_t> fill(pl.cross_begin.begin(), pl.cross_begin.end() - 1);
-  std::vector<std::uint32_t> cross(pl.cross_begin[n]);
+  BigVector<std::uint32_t> cross(pl.cross_begin[n]);
   for (std::uint32_t i = 0; i < nu; ++i)
     for (std::uint32_t k = tail[i]; k < pl.begin[i + 1]; ++k)
       cross[fill[pl.j[k]]++] = k + pl.cross_off[i];

@@ -69,7 +69,7 @@ void index_pair_chunks(PairList& pairs, std::size_t n);
 // PairList::held or WallList::held from the histories, for a list built or edited by hand (the
 // rebuild and the force kernels keep them; a kernel given a list whose `held` has the wrong size
 // calls this first).
-void mark_held(const std::vector<ContactHistory>& history, std::vector<Held>& held);
+void mark_held(const BigVector<ContactHistory>& history, BigVector<Held>& held);
 
 // Each thread's share of the particles in the phases that go particle by particle (walls,
 // pairs, the kicks and the drift): whole chunks, contiguous, of about equal work (pairs, wall

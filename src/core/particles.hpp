@@ -8,6 +8,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "core/big_vector.hpp"
 #include "core/vec3.hpp"
 
 namespace pdem {
@@ -37,7 +38,7 @@ inline constexpr std::uint8_t k_fixed = 1;    // kinematic: keeps its velocities
 inline constexpr std::uint8_t k_removed = 2;  // collected or lost: inert until the next rebuild
 
 struct Particles {
-#define PDEM_DECLARE(type, name, comment) std::vector<type> name;
+#define PDEM_DECLARE(type, name, comment) BigVector<type> name;
   PDEM_PARTICLE_FIELDS(PDEM_DECLARE)
 #undef PDEM_DECLARE
 
@@ -75,15 +76,15 @@ struct Particles {
   }
 
  private:
-  std::vector<std::uint32_t> spare_u32_;
-  std::vector<std::uint16_t> spare_u16_;
-  std::vector<std::uint8_t> spare_u8_;
-  std::vector<std::int32_t> spare_i32_;
-  std::vector<double> spare_d_;
-  std::vector<Vec3> spare_v_;
+  BigVector<std::uint32_t> spare_u32_;
+  BigVector<std::uint16_t> spare_u16_;
+  BigVector<std::uint8_t> spare_u8_;
+  BigVector<std::int32_t> spare_i32_;
+  BigVector<double> spare_d_;
+  BigVector<Vec3> spare_v_;
 
   template <class T>
-  std::vector<T>& spare() {
+  BigVector<T>& spare() {
     if constexpr (std::is_same_v<T, std::uint32_t>) return spare_u32_;
     if constexpr (std::is_same_v<T, std::uint16_t>) return spare_u16_;
     if constexpr (std::is_same_v<T, std::uint8_t>) return spare_u8_;
@@ -94,8 +95,8 @@ struct Particles {
 
   // Inside permute()'s parallel region (or alone when it runs on one thread).
   template <class T>
-  static void permute_one(std::vector<T>& v, std::span<const std::uint32_t> order,
-                          std::vector<T>& tmp) {
+  static void permute_one(BigVector<T>& v, std::span<const std::uint32_t> order,
+                          BigVector<T>& tmp) {
 #pragma omp single
     tmp.resize(order.size());
     const long n = static_cast<long>(order.size());

@@ -40,19 +40,19 @@ struct DeferredForce {
 // a row's crossing pairs are its tail; their slots are numbered row after row, and pair k of
 // row i has slot k + cross_off[i] (unsigned arithmetic, modulo 2^32).
 struct PairList {
-  std::vector<std::uint32_t> begin;     // (n + 1) first pair of particle i
-  std::vector<std::uint32_t> j;         // (npair) partner of the pair
-  std::vector<std::uint32_t> row;       // (npair) the pair's particle i (its row)
-  std::vector<ContactHistory> history;  // (npair)
+  BigVector<std::uint32_t> begin;     // (n + 1) first pair of particle i
+  BigVector<std::uint32_t> j;         // (npair) partner of the pair
+  BigVector<std::uint32_t> row;       // (npair) the pair's particle i (its row)
+  BigVector<ContactHistory> history;  // (npair)
   // (npair) 1 where the pair has contact memory (history[k].flags != 0), kept with it by every
   // path that writes a pair's history: the pair scan reads one byte per listed pair instead of
   // pulling each history's 64-byte line through the cache (most listed pairs are not touching).
-  std::vector<Held> held;
-  std::vector<DeferredForce> deferred;     // (ncross) one slot per pair crossing chunks
-  std::vector<std::uint32_t> cross_off;    // (n) slot of a row's crossing pair minus its index
-  std::vector<std::uint32_t> cross_begin;  // (n + 1) cross-chunk pairs in which particle is j
-  std::vector<std::uint32_t> cross_slot;   // (ncross) their slots, ascending per particle
-  std::uint32_t chunk = 1;                 // particles per chunk
+  BigVector<Held> held;
+  BigVector<DeferredForce> deferred;     // (ncross) one slot per pair crossing chunks
+  BigVector<std::uint32_t> cross_off;    // (n) slot of a row's crossing pair minus its index
+  BigVector<std::uint32_t> cross_begin;  // (n + 1) cross-chunk pairs in which particle is j
+  BigVector<std::uint32_t> cross_slot;   // (ncross) their slots, ascending per particle
+  std::uint32_t chunk = 1;               // particles per chunk
   // (threads + 1) first chunk of each thread's share in the per-particle phases (thread_share())
   std::vector<std::uint32_t> thread_chunks;
 
@@ -67,10 +67,10 @@ inline std::uint32_t pair_chunk_size(std::size_t n) {
 
 // Candidate wall contacts of each particle, CSR by particle, with their memory.
 struct WallList {
-  std::vector<std::uint32_t> begin;     // (n + 1)
-  std::vector<std::uint32_t> elem;      // (nwc) wall element (planes, ..., mesh triangles)
-  std::vector<ContactHistory> history;  // (nwc)
-  std::vector<Held> held;               // (nwc) as PairList::held, for the wall loops
+  BigVector<std::uint32_t> begin;     // (n + 1)
+  BigVector<std::uint32_t> elem;      // (nwc) wall element (planes, ..., mesh triangles)
+  BigVector<ContactHistory> history;  // (nwc)
+  BigVector<Held> held;               // (nwc) as PairList::held, for the wall loops
 };
 
 // Named phases of step(), timed; run.json reports the split.
@@ -95,16 +95,16 @@ struct CellGrid {
   std::array<double, 3> inv_cell{1.0, 1.0, 1.0};
   int nx = 1, ny = 1, nz = 1;
   std::array<std::size_t, 3> stride{1, 1, 1};  // cell index = sum of c[a] * stride[a]
-  std::vector<std::uint32_t> first;            // (ncell) first particle of each cell
-  std::vector<std::uint32_t> last;             // (ncell) one past its last
-  std::vector<std::uint32_t> occupied;         // cells holding particles, ascending
+  BigVector<std::uint32_t> first;              // (ncell) first particle of each cell
+  BigVector<std::uint32_t> last;               // (ncell) one past its last
+  BigVector<std::uint32_t> occupied;           // cells holding particles, ascending
   std::size_t n_sorted = 0;                    // particles covered; later ones were inserted since
 };
 
 // The particles' centres and radii plus shares at a rebuild, one array per coordinate (the
 // candidate loop reads them eight at a time where the CPU has the vectors).
 struct SphereColumns {
-  std::vector<double> x, y, z, r;
+  BigVector<double> x, y, z, r;
 };
 
 // A particle's constant properties side by side, for the block kernel's loads (one 32-byte
@@ -115,8 +115,8 @@ struct alignas(32) BodyRecord {
 
 // The lists of the last rebuild while the next one carries their memories over (storage reused).
 struct OldLists {
-  std::vector<std::uint32_t> pair_begin, pair_j, wall_begin, wall_elem;
-  std::vector<ContactHistory> pair_history, wall_history;
+  BigVector<std::uint32_t> pair_begin, pair_j, wall_begin, wall_elem;
+  BigVector<ContactHistory> pair_history, wall_history;
 };
 
 struct State {
@@ -167,7 +167,7 @@ struct State {
   std::vector<std::vector<std::uint32_t>> scratch_wall_cands;  // (nelem)(*) rebuild: candidates
   // (n) radius, mass, inverse mass and inertia of the particles of the last rebuild, in their
   // order (set at each rebuild; the block kernel reads them where their count is the particles').
-  std::vector<BodyRecord> bodies;
+  BigVector<BodyRecord> bodies;
 };
 
 }  // namespace pdem

@@ -798,8 +798,8 @@ std::size_t particles_in_domain(const State& s) {
 }
 
 namespace {
-template <class T>
-std::size_t bytes_of(const std::vector<T>& v) {
+template <class T, class A>
+std::size_t bytes_of(const std::vector<T, A>& v) {
   return v.capacity() * sizeof(T);
 }
 }  // namespace

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <type_traits>
 
+#include "core/big_vector.hpp"
 #include "core/pair_forces.hpp"
 #include "core/step.hpp"
 #include "io/atomic_file.hpp"
@@ -129,6 +130,8 @@ nlohmann::json run_json(const Case& c, const State& s, const RunSummary& r, int 
   // The contact law's coefficients: "mixed" (rounded to float, physics/precision.hpp) or "double"
   // (a build with -DPDEM_LAW_DOUBLE=ON).
   j["law_precision"] = std::is_same_v<LawCoef, CoefDouble> ? "double" : "mixed";
+  // Whether the large arrays got huge pages (core/big_vector.hpp): "madvise" or "always" yes.
+  j["transparent_huge_pages"] = huge_page_mode();
   j["neighbour_rebuilds"] = s.rebuilds;
   j["skin"] = m.skin;
   j["skin_steps"] = m.skin_steps;

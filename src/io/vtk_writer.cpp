@@ -321,7 +321,7 @@ Surface tessellate(double time, const VtkWalls& w) {
 }
 
 template <class T>
-void check_size(const std::vector<T>& v, std::size_t n, const char* name) {
+void check_size(const BigVector<T>& v, std::size_t n, const char* name) {
   if (v.size() != n)
     throw std::invalid_argument(fmt::format(
         "vtk_writer: Particles::{} has {} entries for {} particles", name, v.size(), n));
@@ -344,7 +344,7 @@ void write_particles_vtp(const fs::path& path, double time, const Particles& p) 
   std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
     return p.id[a] != p.id[b] ? p.id[a] < p.id[b] : a < b;
   });
-  const auto vec_field = [&order](const std::vector<Vec3>& v) {
+  const auto vec_field = [&order](const BigVector<Vec3>& v) {
     return [&order, &v](AtomicFile& f) {
       for (std::uint32_t k : order) put_vec(f, v[k]);
     };

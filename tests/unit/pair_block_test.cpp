@@ -166,7 +166,7 @@ Coverage compare(NormalModel nm, RollingModel rm, bool periodic, std::uint32_t s
     for (std::uint32_t i = 0; i < n; ++i)
       s.bodies.push_back({s.p.radius[i], s.p.mass[i], s.p.inv_mass[i], s.p.inertia[i]});
 
-  const std::vector<Vec3> force0 = s.p.force, torque0 = s.p.torque;
+  const BigVector<Vec3> force0 = s.p.force, torque0 = s.p.torque;
   State ref = s;
   std::vector<ContactResult> res_ref(pl.j.size()), res(pl.j.size());
   pair_forces(m, ref, PairKernel::scalar, &res_ref);
