@@ -3,7 +3,9 @@
 // for transparent huge pages (Linux madvise MADV_HUGEPAGE; THP in "madvise" mode, Debian's
 // default, gives huge pages only to memory marked so). The pair loop gathers each pair's
 // partner data from arrays of tens to hundreds of MB at large N; with 4 KiB pages most of those
-// loads also miss the TLB. Elsewhere (other systems, THP off or "always") it is a plain vector.
+// loads also miss the TLB. Where THP is "always" the kernel gives huge pages without the advice
+// (the alignment still lets an array start on one); where it is "never", or off Linux, only the
+// alignment remains.
 #pragma once
 
 #include <cstddef>
