@@ -10,7 +10,6 @@
 
 #include <cstddef>
 #include <cstdlib>
-#include <fstream>
 #include <new>
 #include <string>
 #include <vector>
@@ -66,13 +65,6 @@ using BigVector = std::vector<T, BigAllocator<T>>;
 // The system's transparent-huge-page mode as the kernel reports it (run.json's
 // "transparent_huge_pages"): "madvise" or "always" (BigVector gets huge pages), "never", or
 // "unavailable" (not Linux, or no THP).
-inline std::string huge_page_mode() {
-  std::ifstream f("/sys/kernel/mm/transparent_hugepage/enabled");
-  std::string line;
-  if (!std::getline(f, line)) return "unavailable";
-  const auto a = line.find('['), b = line.find(']');
-  if (a == std::string::npos || b == std::string::npos || b < a) return "unavailable";
-  return line.substr(a + 1, b - a - 1);
-}
+std::string huge_page_mode();
 
 }  // namespace pdem
