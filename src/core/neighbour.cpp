@@ -334,9 +334,15 @@ void rebuild_neighbours(const Model& model, State& s) {
   old.pair_begin.swap(pl.begin);
   old.pair_j.swap(pl.j);
   old.pair_history.swap(pl.history);
+  old.pair_roll.swap(pl.roll);
   old.wall_begin.swap(wl.begin);
   old.wall_elem.swap(wl.elem);
   old.wall_history.swap(wl.history);
+  old.wall_roll.swap(wl.roll);
+  // EPSD's rolling springs (ContactHistory), carried over where the old lists kept them.
+  const bool rolling_spring = model.rolling == RollingModel::epsd;
+  const bool carry_pair_roll = rolling_spring && old.pair_roll.size() == old.pair_history.size();
+  const bool carry_wall_roll = rolling_spring && old.wall_roll.size() == old.wall_history.size();
 
   // 0. Each particle's shares of the skin. A pair (i, j) is listed when its gap is below
   //    h_i + h_j, and the lists stand while every particle stays within h_i of its rebuild
@@ -666,6 +672,7 @@ void rebuild_neighbours(const Model& model, State& s) {
   pl.row.resize(npair);
   pl.history.resize(npair);  // zeroed below, chunk by chunk
   pl.held.resize(npair);
+  pl.roll.resize(rolling_spring ? npair : 0);
 #pragma omp parallel for schedule(static) if (nchunk > 1)
   for (long ch = 0; ch < nchunk; ++ch) {
     const std::vector<std::uint32_t>& buf = bufs[static_cast<std::size_t>(ch)];
@@ -676,6 +683,8 @@ void rebuild_neighbours(const Model& model, State& s) {
     std::fill(pl.history.begin() + pl.begin[lo], pl.history.begin() + pl.begin[lo] + len,
               ContactHistory{});
     std::fill(pl.held.begin() + pl.begin[lo], pl.held.begin() + pl.begin[lo] + len, Held::no);
+    if (rolling_spring)
+      std::fill(pl.roll.begin() + pl.begin[lo], pl.roll.begin() + pl.begin[lo] + len, Vec3{});
     for (std::size_t i = lo; i < hi; ++i)
       std::fill(pl.row.begin() + pl.begin[i], pl.row.begin() + pl.begin[i + 1],
                 static_cast<std::uint32_t>(i));
@@ -726,6 +735,7 @@ void rebuild_neighbours(const Model& model, State& s) {
   wl.elem.resize(wl.begin[n]);
   wl.history.assign(wl.begin[n], ContactHistory{});
   wl.held.assign(wl.begin[n], Held::no);
+  wl.roll.assign(rolling_spring ? wl.begin[n] : 0, Vec3{});
   {
     std::vector<std::uint32_t> fill(wl.begin.begin(), wl.begin.end() - 1);
     for (std::uint32_t e = 0; e < ne; ++e)
@@ -751,9 +761,10 @@ void rebuild_neighbours(const Model& model, State& s) {
         if (pl.j[q] == hi) {
           pl.history[q] = h;
           pl.held[q] = Held::yes;
+          if (carry_pair_roll) pl.roll[q] = old.pair_roll[k];
           if (ia != lo) {  // i and j swapped places: the memory's vectors are seen from i
             pl.history[q].shear = -h.shear;
-            pl.history[q].roll = -h.roll;
+            if (carry_pair_roll) pl.roll[q] = -old.pair_roll[k];
           }
           break;
         }
@@ -771,6 +782,7 @@ void rebuild_neighbours(const Model& model, State& s) {
         if (wl.elem[q] == old.wall_elem[k]) {
           wl.history[q] = old.wall_history[k];
           wl.held[q] = Held::yes;
+          if (carry_wall_roll) wl.roll[q] = old.wall_roll[k];
           break;
         }
     }

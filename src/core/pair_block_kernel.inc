@@ -153,7 +153,7 @@ inline void pad_block(PairBlock& b) {
 // wall_forces_impl() hands them to contact_law().
 template <NormalModel NM, RollingModel RM, bool Wall = false>
 void gather_block(PairBlock& b, const Particles& p, const BodyRecord* bodies,
-                  const PairParams* table, const ContactHistory* hist) {
+                  const PairParams* table, const ContactHistory* hist, const Vec3* roll) {
   constexpr int nl = k_block_lanes;  // every lane (pad_block() fills a partial block)
   gather_side(p, bodies, b.i, b.ri, b.mass_i, b.inv_m_i, b.in_i, b.vi, b.wi, b.pvi, b.pwi);
   if constexpr (Wall) {
@@ -164,8 +164,7 @@ void gather_block(PairBlock& b, const Particles& p, const BodyRecord* bodies,
   }
 #if PDEM_PAIR_AVX2
   gather_xyz<sizeof(ContactHistory), offsetof(ContactHistory, shear)>(hist, b.pair, b.shear);
-  if constexpr (RM == RollingModel::epsd)
-    gather_xyz<sizeof(ContactHistory), offsetof(ContactHistory, roll)>(hist, b.pair, b.roll);
+  if constexpr (RM == RollingModel::epsd) gather_xyz<sizeof(Vec3), 0>(roll, b.pair, b.roll);
 #else
 #pragma omp simd
   for (int l = 0; l < nl; ++l) {
@@ -174,9 +173,9 @@ void gather_block(PairBlock& b, const Particles& p, const BodyRecord* bodies,
     b.shear[1][l] = h.shear.y;
     b.shear[2][l] = h.shear.z;
     if constexpr (RM == RollingModel::epsd) {
-      b.roll[0][l] = h.roll.x;
-      b.roll[1][l] = h.roll.y;
-      b.roll[2][l] = h.roll.z;
+      b.roll[0][l] = roll[b.pair[l]].x;
+      b.roll[1][l] = roll[b.pair[l]].y;
+      b.roll[2][l] = roll[b.pair[l]].z;
     }
   }
 #endif
@@ -593,12 +592,13 @@ inline Vec3 get3(const double (&src)[3][k_block_lanes], int l) {
   return {src[0][l], src[1][l], src[2][l]};
 }
 
-// An active lane's contact memory back into its history (pairs and walls alike).
+// An active lane's contact memory back into its history and rolling spring (`roll`: the list's
+// roll array, EPSD only; pairs and walls alike).
 template <NormalModel NM, RollingModel RM>
-inline void store_memory(ContactHistory& h, const PairBlock& b, int l) {
+inline void store_memory(ContactHistory& h, Vec3* roll, const PairBlock& b, int l) {
   h.flags = ContactHistory::k_touching;
   h.shear = get3(b.shear, l);
-  if constexpr (RM == RollingModel::epsd) h.roll = get3(b.roll, l);
+  if constexpr (RM == RollingModel::epsd) roll[b.pair[l]] = get3(b.roll, l);
   if constexpr (NM == NormalModel::hysteretic_spring || NM == NormalModel::jkr)
     h.delta_max = b.delta_max[l];
   if constexpr (NM == NormalModel::jkr) h.root = static_cast<float>(b.root[l]);
@@ -626,7 +626,7 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
     std::uint32_t end = 0;  // one past the chunk's last particle
     auto flush = [&] {
       pad_block<false>(b);
-      gather_block<NM, RM>(b, p, bodies, m.pairs.data(), pl.history.data());
+      gather_block<NM, RM>(b, p, bodies, m.pairs.data(), pl.history.data(), pl.roll.data());
       evaluate_pair_block<NM, RM>(b, dt);
       for (int l = 0; l < b.count; ++l) {
         const std::uint32_t k = b.pair[l];
@@ -638,7 +638,7 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
         const Vec3 f = get3(b.force, l), ti = get3(b.torque_i, l), tj = get3(b.torque_j, l);
         if (out) (*out)[k] = ContactResult{f, ti, tj, b.normal_force[l]};
         add_pair(force, torque, pl, b.i[l], b.j[l], k, end, f, ti, tj);
-        store_memory<NM, RM>(h, b, l);
+        store_memory<NM, RM>(h, pl.roll.data(), b, l);
         held[k] = Held::yes;
       }
       b.count = 0;
@@ -919,10 +919,7 @@ class WallBlocks {
       const bool holds = NM == NormalModel::jkr && memory;  // JKR: held below contact
       // Cleared when the candidate is apart (a history without flags is zero already).
       auto clear = [&] {
-        if (memory) {
-          wl.history[k] = ContactHistory{};
-          held_[k] = Held::no;
-        }
+        if (memory) clear_memory(wl, k);
       };
       WallCommon common;
       WallHit hit;
@@ -973,19 +970,19 @@ class WallBlocks {
   void flush() {
     PairBlock& b = b_;
     pad_block<true>(b);
-    gather_block<NM, RM, true>(b, s_.p, bodies_, m_.pairs.data(), wl_.history.data());
+    gather_block<NM, RM, true>(b, s_.p, bodies_, m_.pairs.data(), wl_.history.data(),
+                               wl_.roll.data());
     evaluate_pair_block<NM, RM, true>(b, m_.dt);
     for (int l = 0; l < b.count; ++l) {
       const std::uint32_t k = b.pair[l], i = b.i[l];
       ContactHistory& h = wl_.history[k];
       if (b.active[l] == 0.0) {
-        h = ContactHistory{};
-        held_[k] = Held::no;
+        clear_memory(wl_, k);
         continue;
       }
       force_[i] += get3(b.force, l);
       torque_[i] += get3(b.torque_i, l);
-      store_memory<NM, RM>(h, b, l);
+      store_memory<NM, RM>(h, wl_.roll.data(), b, l);
       held_[k] = Held::yes;
     }
     b.count = 0;

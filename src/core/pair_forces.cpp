@@ -86,8 +86,7 @@ inline void add_pair(Vec3* force, Vec3* torque, PairList& pl, std::uint32_t i, s
 // A pair cleared this step hands nothing on; its deferred slot (if it crosses) goes back to zero.
 inline void clear_pair(PairList& pl, std::uint32_t i, std::uint32_t j, std::uint32_t k,
                        std::uint32_t end, std::vector<ContactResult>* out) {
-  pl.history[k] = ContactHistory{};
-  pl.held[k] = Held::no;
+  clear_memory(pl, k);
   if (j >= end) pl.slot(i, k) = DeferredForce{};
   if (out) (*out)[k] = ContactResult{};
 }
@@ -143,7 +142,10 @@ void pair_forces_scalar(const Model& m, State& s, std::vector<ContactResult>* ou
                       (p.vel[j] + cross(p.omega[j], g.n) * g.lever_j);
         g.v_damp = (p.vel_pred[i] - cross(p.omega_pred[i], g.n) * g.lever_i) -
                    (p.vel_pred[j] + cross(p.omega_pred[j], g.n) * g.lever_j);
-        const ContactResult r = contact_law<NM, RM>(g, m.pair(p.material[i], p.material[j]), h, dt);
+        Vec3 none;
+        Vec3& roll = RM == RollingModel::epsd ? pl.roll[k] : none;
+        const ContactResult r =
+            contact_law<NM, RM>(g, m.pair(p.material[i], p.material[j]), h, roll, dt);
         pl.held[k] = h.flags != 0 ? Held::yes : Held::no;
         if (out) (*out)[k] = r;
         add_pair(p.force.data(), p.torque.data(), pl, i, j, k, i1, r.force_i, r.torque_i,

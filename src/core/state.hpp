@@ -48,6 +48,9 @@ struct PairList {
   // path that writes a pair's history: the pair scan reads one byte per listed pair instead of
   // pulling each history's 64-byte line through the cache (most listed pairs are not touching).
   BigVector<Held> held;
+  // (npair) the EPSD rolling spring torque of each pair (ContactHistory), zero where the pair
+  // has no memory; empty under the other rolling models.
+  BigVector<Vec3> roll;
   BigVector<DeferredForce> deferred;     // (ncross) one slot per pair crossing chunks
   BigVector<std::uint32_t> cross_off;    // (n) slot of a row's crossing pair minus its index
   BigVector<std::uint32_t> cross_begin;  // (n + 1) cross-chunk pairs in which particle is j
@@ -71,7 +74,17 @@ struct WallList {
   BigVector<std::uint32_t> elem;      // (nwc) wall element (planes, ..., mesh triangles)
   BigVector<ContactHistory> history;  // (nwc)
   BigVector<Held> held;               // (nwc) as PairList::held, for the wall loops
+  BigVector<Vec3> roll;               // (nwc) as PairList::roll
 };
+
+// Contact k of a pair or wall list without memory: its history, its rolling spring (EPSD) and
+// its flag, zero (a contact without flags has a zero memory; the pair loops rely on it).
+template <class List>
+inline void clear_memory(List& list, std::size_t k) {
+  list.history[k] = ContactHistory{};
+  if (!list.roll.empty()) list.roll[k] = Vec3{};
+  list.held[k] = Held::no;
+}
 
 // Named phases of step(), timed; run.json reports the split.
 enum Phase : int { k_integrate, k_rebuild, k_pair_forces, k_wall_forces, k_gather, k_phase_count };
@@ -117,6 +130,7 @@ struct alignas(32) BodyRecord {
 struct OldLists {
   BigVector<std::uint32_t> pair_begin, pair_j, wall_begin, wall_elem;
   BigVector<ContactHistory> pair_history, wall_history;
+  BigVector<Vec3> pair_roll, wall_roll;
 };
 
 struct State {

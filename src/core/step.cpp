@@ -79,7 +79,7 @@ void wall_forces_impl(const Model& m, State& s, bool meshes_only) {
         ContactHistory& h = wl.history[kc];
         const double overlap = ri - hit.dist;
         if (overlap < 0.0 && !(NM == NormalModel::jkr && h.active())) {
-          if (h.flags != 0) h = ContactHistory{};  // (a history without flags is zero already)
+          if (h.flags != 0) clear_memory(wl, kc);  // (a history without flags is zero already)
           wl.held[kc] = Held::no;
           return;
         }
@@ -97,7 +97,9 @@ void wall_forces_impl(const Model& m, State& s, bool meshes_only) {
         g.v_damp = v_pred - cross(w_pred, g.n) * g.lever_i - hit.velocity;
         PairParams pp = m.pair(p.material[i], common.material);
         if (common.frictionless) pp.mu_s = pp.mu_r = 0.0;
-        const ContactResult r = contact_law<NM, RM>(g, pp, h, dt);
+        Vec3 none;
+        Vec3& roll = RM == RollingModel::epsd ? wl.roll[kc] : none;
+        const ContactResult r = contact_law<NM, RM>(g, pp, h, roll, dt);
         wl.held[kc] = h.flags != 0 ? Held::yes : Held::no;
         f += r.force_i;
         t += r.torque_i;
@@ -127,8 +129,7 @@ void wall_forces_impl(const Model& m, State& s, bool meshes_only) {
           if (use[q]) {
             apply(hits[q], mesh.common, k + static_cast<std::uint32_t>(q));
           } else {
-            wl.history[k + q] = ContactHistory{};
-            wl.held[k + q] = Held::no;
+            clear_memory(wl, k + q);
           }
         }
         k = k2;
@@ -813,9 +814,9 @@ std::size_t engine_bytes(const State& s) {
   const PairList& pl = s.pairs;
   b += bytes_of(pl.begin) + bytes_of(pl.j) + bytes_of(pl.row) + bytes_of(pl.history) +
        bytes_of(pl.held) + bytes_of(pl.deferred) + bytes_of(pl.cross_begin) +
-       bytes_of(pl.cross_slot) + bytes_of(pl.cross_off);
+       bytes_of(pl.cross_slot) + bytes_of(pl.cross_off) + bytes_of(pl.roll);
   b += bytes_of(s.walls.begin) + bytes_of(s.walls.elem) + bytes_of(s.walls.history) +
-       bytes_of(s.walls.held);
+       bytes_of(s.walls.held) + bytes_of(s.walls.roll);
   b += bytes_of(s.grid.first) + bytes_of(s.grid.last) + bytes_of(s.grid.occupied);
   b += bytes_of(s.scratch_new_index) + bytes_of(s.scratch_order) + bytes_of(s.scratch_sort) +
        bytes_of(s.scratch_spheres.x) + bytes_of(s.scratch_spheres.y) +
@@ -825,7 +826,8 @@ std::size_t engine_bytes(const State& s) {
   for (const auto& c : s.scratch_wall_cands) b += bytes_of(c);
   const OldLists& o = s.old_lists;
   b += bytes_of(o.pair_begin) + bytes_of(o.pair_j) + bytes_of(o.pair_history) +
-       bytes_of(o.wall_begin) + bytes_of(o.wall_elem) + bytes_of(o.wall_history);
+       bytes_of(o.wall_begin) + bytes_of(o.wall_elem) + bytes_of(o.wall_history) +
+       bytes_of(o.pair_roll) + bytes_of(o.wall_roll);
   for (const auto& mv : s.mesh_vertices) b += bytes_of(mv);
   return b;
 }

@@ -26,10 +26,12 @@ struct ContactGeometry {
   Vec3 omega_j;            // angular velocity of j, or of the wall
 };
 
-// Per-contact memory, carried across neighbour rebuilds by particle ids.
+// Per-contact memory, carried across neighbour rebuilds by particle ids: 40 bytes. The EPSD
+// rolling model's spring torque is kept beside it, in the lists' own `roll` arrays (PairList,
+// WallList), which only that model allocates: the pair loop moves each touching pair's history
+// in and out of memory every step, and the other rolling models have no use for those 24 bytes.
 struct ContactHistory {
   Vec3 shear;              // tangential spring displacement (m)
-  Vec3 roll;               // EPSD rolling spring torque (N m)
   double delta_max = 0.0;  // hysteretic spring: largest overlap; JKR: break overlap delta_c
                            // (a function of R*, E*, gamma only: computed once, when it forms)
   std::uint32_t flags = 0;
@@ -38,6 +40,7 @@ struct ContactHistory {
   static constexpr std::uint32_t k_touching = 1u;  // surfaces met; JKR holds it until delta_c
   PDEM_HD bool active() const { return flags != 0; }
 };
+static_assert(sizeof(ContactHistory) == 40, "the pair loop's memory traffic assumes 40 bytes");
 
 // What the law returns: force on i (j gets the opposite) and the torques on each body.
 struct ContactResult {

@@ -106,16 +106,17 @@ PDEM_HD inline NormalPart normal_part(const ContactGeometry& g, const PairParams
 }
 
 // Evaluate one contact. dt is the time step (tangential spring increment, rolling-torque cap).
-// Coef: where the coefficients round to float (physics/precision.hpp); CoefDouble is the
-// double-precision reference.
+// roll: the contact's EPSD rolling spring torque (N m; read and written by that model only, and
+// zeroed with the rest of the memory when the contact ends). Coef: where the coefficients round
+// to float (physics/precision.hpp); CoefDouble is the double-precision reference.
 template <NormalModel NM, RollingModel RM, class Coef = LawCoef>
 PDEM_HD inline ContactResult contact_law(const ContactGeometry& g, const PairParams& p,
-                                         ContactHistory& h, double dt) {
+                                         ContactHistory& h, Vec3& roll, double dt) {
   ContactResult res;
   const NormalPart np = normal_part<NM>(g, p, h);
   if (!np.active) {
     h.shear = Vec3{};
-    h.roll = Vec3{};
+    if constexpr (RM == RollingModel::epsd) roll = Vec3{};
     return res;
   }
   const Vec3& n = g.n;
@@ -208,7 +209,7 @@ PDEM_HD inline ContactResult contact_law(const ContactGeometry& g, const PairPar
     const Vec3 wr = tangential(g.omega_i - g.omega_j, n);
     const double sn = 2.0 * p.e_star * np.radius;
     const double kr = 2.25 * sn * p.mu_r * p.mu_r * g.r_eff * g.r_eff;
-    Vec3 m = tangential(h.roll, n) - wr * (kr * dt);
+    Vec3 m = tangential(roll, n) - wr * (kr * dt);
     const double mmax = p.mu_r * np.load * g.r_eff;
     const double mlen = norm(m);
     Vec3 tau = m;
@@ -221,11 +222,20 @@ PDEM_HD inline ContactResult contact_law(const ContactGeometry& g, const PairPar
       const double ir = ij > 0.0 ? ii * ij / (ii + ij) : ii;
       tau -= wr * (p.rolling_damping * 2.0 * std::sqrt(ir * kr));
     }
-    h.roll = m;
+    roll = m;
     res.torque_i += tau;
     res.torque_j -= tau;
   }
   return res;
+}
+
+// The same for the rolling models without a spring (no torque to keep).
+template <NormalModel NM, RollingModel RM, class Coef = LawCoef>
+PDEM_HD inline ContactResult contact_law(const ContactGeometry& g, const PairParams& p,
+                                         ContactHistory& h, double dt) {
+  static_assert(RM != RollingModel::epsd, "EPSD keeps a rolling spring: pass its torque");
+  Vec3 none;
+  return contact_law<NM, RM, Coef>(g, p, h, none, dt);
 }
 
 // Calls f.template operator()<NM, RM>() with the case's normal and rolling models as compile-time

@@ -26,8 +26,18 @@ bool same_bits(const Vec3& a, const Vec3& b) {
   return same_bits(a.x, b.x) && same_bits(a.y, b.y) && same_bits(a.z, b.z);
 }
 bool same_memory(const ContactHistory& a, const ContactHistory& b) {
-  return same_bits(a.shear, b.shear) && same_bits(a.roll, b.roll) &&
-         same_bits(a.delta_max, b.delta_max) && a.flags == b.flags && a.root == b.root;
+  return same_bits(a.shear, b.shear) && same_bits(a.delta_max, b.delta_max) && a.flags == b.flags &&
+         a.root == b.root;
+}
+// Contact k's EPSD rolling springs (the lists' roll arrays, empty under the other models) the
+// same in both, and zero in each where its contact has no memory (clear_memory()).
+template <class List>
+bool same_spring(const List& a, const List& b, std::size_t k) {
+  if (a.roll.empty() && b.roll.empty()) return true;
+  if (a.roll.size() != a.history.size() || b.roll.size() != b.history.size()) return false;
+  const Vec3 zero{};
+  return same_bits(a.roll[k], b.roll[k]) && (a.history[k].active() || same_bits(a.roll[k], zero)) &&
+         (b.history[k].active() || same_bits(b.roll[k], zero));
 }
 
 // The crowds' random draws.
@@ -46,7 +56,6 @@ struct Draw {
     ContactHistory h;
     h.flags = ContactHistory::k_touching;
     h.shear = u() < 0.2 ? Vec3{} : vec(2e-4);
-    h.roll = vec(1e-5);
     h.delta_max = nm == NormalModel::hysteretic_spring ? 2e-4 * u() : -2e-5 * u();
     const double q = u();
     h.root = q < 0.7 ? static_cast<float>(0.01 + 0.01 * u()) : (q < 0.85 ? 0.0f : 1.0f);
@@ -153,7 +162,9 @@ Coverage compare(NormalModel nm, RollingModel rm, bool periodic, std::uint32_t s
       if (norm2(m.min_image(s.p.pos[i] - s.p.pos[j])) > reach * reach) continue;
       pl.j.push_back(j);
       pl.row.push_back(i);
-      pl.history.push_back(d.u() < 0.6 ? d.memory(nm) : ContactHistory{});  // running, or new
+      const bool running = d.u() < 0.6;  // or new
+      pl.history.push_back(running ? d.memory(nm) : ContactHistory{});
+      if (rm == RollingModel::epsd) pl.roll.push_back(running ? d.vec(1e-5) : Vec3{});
     }
   }
   pl.begin[n] = static_cast<std::uint32_t>(pl.j.size());
@@ -212,7 +223,7 @@ Coverage compare(NormalModel nm, RollingModel rm, bool periodic, std::uint32_t s
     const bool result_same = same_bits(a.force_i, b.force_i) && same_bits(a.torque_i, b.torque_i) &&
                              same_bits(a.torque_j, b.torque_j) &&
                              same_bits(a.normal_force, b.normal_force);
-    const bool memory_same = same_memory(ha, hb);
+    const bool memory_same = same_memory(ha, hb) && same_spring(ref.pairs, s.pairs, k);
     held_wrong += (ref.pairs.held[k] == Held::yes) != ha.active() ? 1 : 0;
     held_wrong += (s.pairs.held[k] == Held::yes) != hb.active() ? 1 : 0;
     if (!(result_same && memory_same) && cov.mismatches++ == 0)
@@ -289,9 +300,13 @@ WallCoverage compare_walls(NormalModel nm, RollingModel rm, std::uint32_t seed, 
     }
   }
   WallList& wl = s.walls;
-  for (auto& h : wl.history)
-    if (d.u() >= 0.5) h = d.memory(nm);  // running (else a new contact, or none)
-  mark_held(wl.history, wl.held);        // (edited by hand: the flags follow)
+  EXPECT_EQ(wl.roll.size(), rm == RollingModel::epsd ? wl.history.size() : 0u);
+  for (std::size_t k = 0; k < wl.history.size(); ++k) {
+    if (d.u() < 0.5) continue;     // a new contact, or none
+    wl.history[k] = d.memory(nm);  // running
+    if (rm == RollingModel::epsd) wl.roll[k] = d.vec(1e-5);
+  }
+  mark_held(wl.history, wl.held);  // (edited by hand: the flags follow)
   EXPECT_GT(wl.elem.size(), 300u);
   State ref = s;
   wall_forces(m, ref, PairKernel::scalar);
@@ -305,7 +320,7 @@ WallCoverage compare_walls(NormalModel nm, RollingModel rm, std::uint32_t seed, 
     }
   for (std::size_t k = 0; k < wl.elem.size(); ++k) {
     const ContactHistory &ha = ref.walls.history[k], &hb = wl.history[k];
-    if (!same_memory(ha, hb) && cov.mismatches++ == 0)
+    if (!(same_memory(ha, hb) && same_spring(ref.walls, wl, k)) && cov.mismatches++ == 0)
       ADD_FAILURE() << "wall contact " << k << ": memory differs";
     // WallList::held says what the memories say (the wall loops read it instead).
     if (((ref.walls.held[k] == Held::yes) != ha.active() ||
