@@ -604,6 +604,41 @@ inline void store_memory(ContactHistory& h, Vec3* roll, const PairBlock& b, int 
   if constexpr (NM == NormalModel::jkr) h.root = static_cast<float>(b.root[l]);
 }
 
+// Software prefetch of the pair loop's leading edge. A particle's data is first needed when it
+// is the partner j of a row i about a cell layer before its own row (rows ascend in j, and the
+// particles are sorted by cell), then again as i from the cache. At 1e5 particles and more
+// those first loads come from memory, spread over a dozen streams (the neighbour cells' runs of
+// eight arrays) that the hardware prefetchers do not follow. The rows' largest partner index
+// advances with the rows, so the data of every particle up to it plus k_ahead is asked for
+// once, in order: two particles per step (a Vec3 array's line holds 2.7, a BodyRecord's 2).
+// Prefetches change no result. (Settled bed, 4e5 pellets: pair phase -12 %, step -9 %; 16, 64
+// and 256 particles ahead alike; neutral at 1e4, where everything is in cache.)
+class PartnerPrefetch {
+ public:
+  PartnerPrefetch(const Particles& p, const Vec3* force, const Vec3* torque,
+                  const BodyRecord* bodies)
+      : n_(static_cast<std::uint32_t>(p.size())),
+        vec3_{p.pos.data(),        p.vel.data(), p.omega.data(), p.vel_pred.data(),
+              p.omega_pred.data(), force,        torque},
+        bodies_(bodies) {}
+
+  // Everything up to partner index jmax + k_ahead asked for.
+  void to(std::uint32_t jmax) {
+    if (next_ + k_skip < jmax) next_ = jmax;  // a new chunk, or a jump: no burst behind it
+    const std::uint32_t target = std::min(n_, jmax + k_ahead);
+    for (; next_ < target; next_ += 2) {
+      for (const Vec3* a : vec3_) __builtin_prefetch(a + next_, 0, 3);
+      if (bodies_ != nullptr) __builtin_prefetch(bodies_ + next_, 0, 3);
+    }
+  }
+
+ private:
+  static constexpr std::uint32_t k_ahead = 64, k_skip = 64;
+  std::uint32_t n_, next_ = 0;
+  const Vec3* vec3_[7];
+  const BodyRecord* bodies_;
+};
+
 // Pairs not apart gathered into blocks, the law vectorised over each block; chunk by chunk, each
 // block's results added to the particles in pair order (core/state.hpp, PairList).
 template <NormalModel NM, RollingModel RM>
@@ -623,6 +658,7 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
 #pragma omp parallel if (n > k_parallel_min)
   {
     PairBlock b;
+    PartnerPrefetch ahead(p, force, torque, bodies);
     std::uint32_t end = 0;  // one past the chunk's last particle
     auto flush = [&] {
       pad_block<false>(b);
@@ -665,6 +701,7 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
         const double xix = pos[i].x, xiy = pos[i].y, xiz = pos[i].z;
         const double ri = radius[i];
         const std::uint32_t k1 = row_begin[i + 1];
+        if (k1 > row_begin[i]) ahead.to(partner[k1 - 1]);  // the row's largest partner
         for (std::uint32_t k = row_begin[i]; k < k1; ++k) {
           const std::uint32_t j = partner[k];
           double dx = xix - pos[j].x, dy = xiy - pos[j].y, dz = xiz - pos[j].z;
@@ -736,6 +773,12 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
         const __mmask8 live = left >= 8 ? __mmask8(0xff) : __mmask8((1u << left) - 1u);
         const __m256i kv = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(k)), iota);
         const __m256i jv = _mm256_maskz_loadu_epi32(live, partner + k);
+        {  // the partners' leading edge, ahead of the loads (PartnerPrefetch)
+          __m256i mx = _mm256_max_epu32(jv, _mm256_permute2x128_si256(jv, jv, 1));
+          mx = _mm256_max_epu32(mx, _mm256_shuffle_epi32(mx, 0x4E));
+          mx = _mm256_max_epu32(mx, _mm256_shuffle_epi32(mx, 0xB1));
+          ahead.to(static_cast<std::uint32_t>(_mm256_cvtsi256_si32(mx)));
+        }
         const __m256i iv = _mm256_maskz_loadu_epi32(live, row_of + k);
         const __m256i j3 = _mm256_add_epi32(jv, _mm256_add_epi32(jv, jv));
         const __m256i i3 = _mm256_add_epi32(iv, _mm256_add_epi32(iv, iv));
