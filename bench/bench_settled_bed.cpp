@@ -14,7 +14,7 @@
 // Usage: bench_settled_bed [--n N[,N...]]... [--threads T[,T...]] [--steps M] [--reps R]
 //        [--warmup W] [--json FILE] [--settle-time S] [--settle-vrms V] [--layers L]
 //        [--skin-factor F] [--skin-steps S] [--skin-check C] [--settle-skin-factor F]
-//        [--dt-factor F] [--seed K] [--psd FILE]
+//        [--dt-factor F] [--seed K] [--psd FILE] [--bed-cache DIR]
 #include <omp.h>
 
 #include <algorithm>
@@ -59,6 +59,7 @@ struct Options {
   std::uint64_t seed = 20240601;
   std::string psd_file;  // empty: SPEC §4 table
   std::string json_file;
+  std::string bed_cache;  // empty: settle every time
 };
 
 [[noreturn]] void usage_error(const std::string& msg) {
@@ -121,7 +122,9 @@ Options parse_args(int argc, char** argv) {
           "  --dt-factor F      time step as a fraction of the Rayleigh time (default 0.25)\n"
           "  --seed K           size and jitter seed\n"
           "  --psd FILE         size curve CSV (default: SPEC §4 plant curve)\n"
-          "  --json FILE        also write the results as JSON\n");
+          "  --json FILE        also write the results as JSON\n"
+          "  --bed-cache DIR    keep each settled bed in DIR and start from it next time\n"
+          "                     (particles only: contact memory re-forms in the warm-up)\n");
       std::exit(0);
     }
     if (i + 1 >= argc) usage_error(a + " needs a value (or unknown flag)");
@@ -159,6 +162,8 @@ Options parse_args(int argc, char** argv) {
       o.psd_file = v;
     } else if (a == "--json") {
       o.json_file = v;
+    } else if (a == "--bed-cache") {
+      o.bed_cache = v;
     } else {
       usage_error("unknown flag " + a);
     }
@@ -266,6 +271,117 @@ double rms_speed(const pdem::State& s) {
   return mass > 0.0 ? std::sqrt(2.0 * pdem::kinetic_energy(s) / mass) : 0.0;
 }
 
+// The settled-bed cache (--bed-cache): a bed's particles, every field of Particles by name with
+// its element size and raw bytes, after a header of the settling's figures. A file is named by
+// the options that shape the bed, so another setting settles anew; one that does not match the
+// running build's fields (a field added or resized since) is settled anew too and replaced.
+struct CacheHeader {
+  char magic[8] = {'P', 'D', 'E', 'M', 'B', 'E', 'D', '1'};
+  std::uint64_t n = 0, next_id = 0, rebuilds = 0, step = 0;
+  double time = 0.0, mean_d_mm = 0.0, settle_sim_s = 0.0, settle_wall_s = 0.0;
+};
+
+std::string cache_path(long n, const Options& o) {
+  char key[512];
+  std::snprintf(key, sizeof key, "n%ld_seed%llu_layers%d_t%.6g_v%.6g_sk%.6g_dt%.6g_psd[%s]", n,
+                static_cast<unsigned long long>(o.seed), o.layers, o.settle_time, o.settle_vrms,
+                o.settle_skin_factor, o.dt_factor, o.psd_file.c_str());
+  std::uint64_t h = 1469598103934665603ull;  // FNV-1a of the key
+  for (const char* c = key; *c != '\0'; ++c) {
+    h ^= static_cast<unsigned char>(*c);
+    h *= 1099511628211ull;
+  }
+  char name[96];
+  std::snprintf(name, sizeof name, "/bed_n%ld_%016llx.bin", n, static_cast<unsigned long long>(h));
+  return o.bed_cache + name;
+}
+
+void save_bed(const std::string& path, const Bed& bed) {
+  const std::string tmp = path + ".tmp";
+  std::ofstream out(tmp, std::ios::binary);
+  CacheHeader hd;
+  hd.n = bed.state.p.size();
+  hd.next_id = bed.state.next_id;
+  hd.rebuilds = static_cast<std::uint64_t>(bed.settle_rebuilds);
+  hd.step = static_cast<std::uint64_t>(bed.state.step);
+  hd.time = bed.state.time;
+  hd.mean_d_mm = bed.mean_d_mm;
+  hd.settle_sim_s = bed.settle_sim_s;
+  hd.settle_wall_s = bed.settle_wall_s;
+  out.write(reinterpret_cast<const char*>(&hd), sizeof hd);
+  auto field = [&](const char* name, std::uint32_t elem, const void* data, std::size_t count) {
+    const auto len = static_cast<std::uint32_t>(std::strlen(name));
+    out.write(reinterpret_cast<const char*>(&len), sizeof len);
+    out.write(name, len);
+    out.write(reinterpret_cast<const char*>(&elem), sizeof elem);
+    out.write(static_cast<const char*>(data), static_cast<std::streamsize>(elem * count));
+  };
+  const pdem::Particles& p = bed.state.p;
+#define PDEM_SAVE(type, name, comment) field(#name, sizeof(type), p.name.data(), p.name.size());
+  PDEM_PARTICLE_FIELDS(PDEM_SAVE)
+#undef PDEM_SAVE
+  out.close();
+  if (!out || std::rename(tmp.c_str(), path.c_str()) != 0)
+    std::fprintf(stderr, "bench_settled_bed: could not write the bed cache %s\n", path.c_str());
+}
+
+// The cached bed into `bed` (its model already made); false when there is none or it does not
+// match this build.
+bool load_bed(const std::string& path, Bed& bed) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  CacheHeader hd, want;
+  in.read(reinterpret_cast<char*>(&hd), sizeof hd);
+  if (!in || std::memcmp(hd.magic, want.magic, sizeof hd.magic) != 0) return false;
+  pdem::Particles& p = bed.state.p;
+  p.resize(hd.n);
+  bool ok = true;
+  auto field = [&](const char* name, std::uint32_t elem, void* data, std::size_t count) {
+    std::uint32_t len = 0, size = 0;
+    in.read(reinterpret_cast<char*>(&len), sizeof len);
+    std::string got(len < 64 ? len : 0, '\0');
+    in.read(got.data(), static_cast<std::streamsize>(got.size()));
+    in.read(reinterpret_cast<char*>(&size), sizeof size);
+    if (!in || got != name || size != elem) {
+      ok = false;
+      return;
+    }
+    in.read(static_cast<char*>(data), static_cast<std::streamsize>(elem * count));
+    ok = ok && static_cast<bool>(in);
+  };
+#define PDEM_LOAD(type, name, comment) \
+  if (ok) field(#name, sizeof(type), p.name.data(), p.name.size());
+  PDEM_PARTICLE_FIELDS(PDEM_LOAD)
+#undef PDEM_LOAD
+  if (!ok) {
+    bed.state = pdem::State{};
+    return false;
+  }
+  bed.state.next_id = static_cast<std::uint32_t>(hd.next_id);
+  bed.state.step = static_cast<std::int64_t>(hd.step);
+  bed.state.time = hd.time;
+  bed.state.needs_rebuild = true;
+  bed.settle_rebuilds = static_cast<std::int64_t>(hd.rebuilds);
+  bed.mean_d_mm = hd.mean_d_mm;
+  bed.settle_sim_s = hd.settle_sim_s;
+  bed.settle_wall_s = hd.settle_wall_s;
+  return true;
+}
+
+// The bed's rms speed, height and timed skin, once it has settled (or was read from the cache).
+void finish_bed(Bed& bed, double lattice_height, const Options& o) {
+  bed.vrms = rms_speed(bed.state);
+  std::vector<double> tops;
+  for (std::size_t i = 0; i < bed.state.p.size(); ++i)
+    tops.push_back(bed.state.p.pos[i].z + bed.state.p.radius[i]);
+  std::sort(tops.begin(), tops.end());
+  bed.bed_height = tops.empty() ? 0.0 : tops[(tops.size() - 1) * 95 / 100];
+  // The benchmark's own skin from here on; the next step rebuilds the lists with it (contact
+  // memory is carried over by particle ids).
+  bed.model.skin = make_model(bed.box, lattice_height, o.skin_factor, o).skin;
+  bed.state.needs_rebuild = true;
+}
+
 Bed build_and_settle(long n, const Options& o, const pdem::SizeDistribution& psd) {
   Bed bed;
   // Lattice: pitch d_max + 5 %, `layers` layers, square footprint holding n / layers columns.
@@ -279,6 +395,13 @@ Bed build_and_settle(long n, const Options& o, const pdem::SizeDistribution& psd
   // Settle with a wider skin: in the fall every particle moves ~0.15 mm a step and the timed skin
   // would rebuild the lists almost every step. The timed model differs only in its skin.
   bed.model = make_model(box, lattice_height, o.settle_skin_factor, o);
+  const std::string cache = o.bed_cache.empty() ? std::string() : cache_path(n, o);
+  if (!cache.empty() && load_bed(cache, bed)) {
+    std::fprintf(stderr, "  settled bed read from %s\n", cache.c_str());
+    pdem::initialize(bed.model, bed.state);
+    finish_bed(bed, lattice_height, o);
+    return bed;
+  }
 
   std::mt19937_64 rng(o.seed ^ static_cast<std::uint64_t>(n));
   double sum_d = 0.0;
@@ -323,19 +446,11 @@ Bed build_and_settle(long n, const Options& o, const pdem::SizeDistribution& psd
       }
     }
   }
-  bed.vrms = rms_speed(bed.state);
   bed.settle_sim_s = bed.state.time;
   bed.settle_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::vector<double> tops;
-  for (std::size_t i = 0; i < bed.state.p.size(); ++i)
-    tops.push_back(bed.state.p.pos[i].z + bed.state.p.radius[i]);
-  std::sort(tops.begin(), tops.end());
-  bed.bed_height = tops.empty() ? 0.0 : tops[(tops.size() - 1) * 95 / 100];
-  // The benchmark's own skin from here on; the next step rebuilds the lists with it (contact
-  // memory is carried over by particle ids).
   bed.settle_rebuilds = bed.state.rebuilds;
-  bed.model.skin = make_model(box, lattice_height, o.skin_factor, o).skin;
-  bed.state.needs_rebuild = true;
+  if (!cache.empty()) save_bed(cache, bed);
+  finish_bed(bed, lattice_height, o);
   return bed;
 }
 

@@ -37,6 +37,8 @@ def bed_scan(args, work):
     cmd = [exe, "--n", args.bed_n, "--threads", args.threads, "--steps", str(args.bed_steps),
            "--reps", str(args.bed_reps), "--settle-time", str(args.bed_settle),
            "--json", out_json]
+    if args.bed_cache:
+        cmd += ["--bed-cache", args.bed_cache]
     log("bed: " + " ".join(cmd))
     with open(os.path.join(work, "bed.log"), "w") as f:
         subprocess.run(cmd, check=True, stdout=f, stderr=subprocess.STDOUT)
@@ -94,6 +96,9 @@ def main():
     ap.add_argument("--bed-steps", type=int, default=100)
     ap.add_argument("--bed-reps", type=int, default=3)
     ap.add_argument("--bed-settle", type=float, default=0.3, help="s of settling per N")
+    ap.add_argument("--bed-cache", default=None,
+                    help="folder for the settled beds (bench_settled_bed --bed-cache): a rerun "
+                         "starts from them instead of settling again")
     ap.add_argument("--screen-width", type=float, default=0.9, help="m, slice width")
     ap.add_argument("--screen-time", type=float, default=8.0, help="s simulated from empty")
     args = ap.parse_args()
