@@ -46,7 +46,7 @@ struct PairList {
   BigVector<ContactHistory> history;  // (npair)
   // (npair) 1 where the pair has contact memory (history[k].flags != 0), kept with it by every
   // path that writes a pair's history: the pair scan reads one byte per listed pair instead of
-  // pulling each history's 64-byte line through the cache (most listed pairs are not touching).
+  // pulling each 40-byte history through the cache (most listed pairs are not touching).
   BigVector<Held> held;
   // (npair) the EPSD rolling spring torque of each pair (ContactHistory), zero where the pair
   // has no memory; empty under the other rolling models.
