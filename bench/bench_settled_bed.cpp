@@ -360,7 +360,6 @@ bool load_bed(const std::string& path, Bed& bed) {
   bed.state.next_id = static_cast<std::uint32_t>(hd.next_id);
   bed.state.step = static_cast<std::int64_t>(hd.step);
   bed.state.time = hd.time;
-  bed.state.needs_rebuild = true;
   bed.settle_rebuilds = static_cast<std::int64_t>(hd.rebuilds);
   bed.mean_d_mm = hd.mean_d_mm;
   bed.settle_sim_s = hd.settle_sim_s;

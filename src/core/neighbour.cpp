@@ -761,11 +761,8 @@ void rebuild_neighbours(const Model& model, State& s) {
         if (pl.j[q] == hi) {
           pl.history[q] = h;
           pl.held[q] = Held::yes;
-          if (carry_pair_roll) pl.roll[q] = old.pair_roll[k];
-          if (ia != lo) {  // i and j swapped places: the memory's vectors are seen from i
-            pl.history[q].shear = -h.shear;
-            if (carry_pair_roll) pl.roll[q] = -old.pair_roll[k];
-          }
+          if (ia != lo) pl.history[q].shear = -h.shear;  // i and j swapped: seen from i
+          if (carry_pair_roll) pl.roll[q] = ia != lo ? -old.pair_roll[k] : old.pair_roll[k];
           break;
         }
     }
