@@ -54,6 +54,7 @@ struct Options {
   double skin_factor = 0.1;         // base skin as a fraction of r_min
   double skin_steps = 30.0;         // flow-tuned skin shares, as a case file's default
   bool skin_check_local = true;     // simulation.skin_check = "local" (the default) or "global"
+  bool fused_pairs = true;          // pdem::use_fused_pairs()
   double settle_skin_factor = 0.5;  // skin while settling (fewer rebuilds in the fall), of r_min
   double dt_factor = 0.25;          // dt as a fraction of the Rayleigh time of the smallest pellet
   std::uint64_t seed = 20240601;
@@ -118,6 +119,8 @@ Options parse_args(int argc, char** argv) {
           "                     to the mean flow, capped at r_max/4, as a case file's\n"
           "                     simulation.skin_steps (default 30; 0: every particle gets skin/2)\n"
           "  --skin-check C     local (the default) or global, as simulation.skin_check\n"
+          "  --fused-pairs B    on (the default) or off: the pair forces in the next step's\n"
+          "                     first pass (pdem::use_fused_pairs), or in a pass of their own\n"
           "  --settle-skin-factor F  skin while settling, of r_min (default 0.5)\n"
           "  --dt-factor F      time step as a fraction of the Rayleigh time (default 0.25)\n"
           "  --seed K           size and jitter seed\n"
@@ -152,6 +155,9 @@ Options parse_args(int argc, char** argv) {
     } else if (a == "--skin-check") {
       if (v != "local" && v != "global") usage_error("--skin-check takes local or global");
       o.skin_check_local = v == "local";
+    } else if (a == "--fused-pairs") {
+      if (v != "on" && v != "off") usage_error("--fused-pairs takes on or off");
+      o.fused_pairs = v == "on";
     } else if (a == "--settle-skin-factor") {
       o.settle_skin_factor = parse_positive(a, v);
     } else if (a == "--dt-factor") {
@@ -579,6 +585,7 @@ std::vector<Run> time_runs(const Bed& bed, const Options& o) {
 
 int main(int argc, char** argv) {
   const Options o = parse_args(argc, argv);
+  pdem::use_fused_pairs(o.fused_pairs);
   std::vector<pdem::PassingPoint> curve = {{5.0, 0.6},   {6.3, 1.0},   {8.0, 2.2},   {10.0, 9.2},
                                            {12.5, 38.8}, {16.0, 87.4}, {20.0, 100.0}};
   try {
@@ -688,6 +695,7 @@ int main(int argc, char** argv) {
     j["skin_factor"] = o.skin_factor;
     j["skin_steps"] = o.skin_steps;
     j["skin_check"] = o.skin_check_local ? "local" : "global";
+    j["fused_pairs"] = o.fused_pairs;
     j["settle_skin_factor"] = o.settle_skin_factor;
     j["layers"] = o.layers;
     j["load_average_start"] = load_start;

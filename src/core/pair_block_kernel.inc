@@ -642,7 +642,7 @@ class PartnerPrefetch {
 // Pairs not apart gathered into blocks, the law vectorised over each block; chunk by chunk, each
 // block's results added to the particles in pair order (core/state.hpp, PairList).
 template <NormalModel NM, RollingModel RM>
-void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out) {
+void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out, RowsDone* done) {
   Particles& p = s.p;
   PairList& pl = s.pairs;
   const auto n = static_cast<std::uint32_t>(p.size());
@@ -850,79 +850,90 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
 #endif
     const int mask = (m.periodic[0] ? 1 : 0) | (m.periodic[1] ? 2 : 0) | (m.periodic[2] ? 4 : 0);
     // This thread's chunks (thread_share(): the same particles as in the other phases).
-    const ParticleShare share = thread_share(s, omp_get_thread_num(), omp_get_num_threads());
+    const int thread = omp_get_thread_num();
+    const ParticleShare share = thread_share(s, thread, omp_get_num_threads());
+    if (done != nullptr) done->begin(thread, omp_get_num_threads());
+    // With `done`: windows of rows, each flushed and reported (the same pairs in the same order,
+    // so the same sums; only the blocks are cut at the windows' ends).
+    constexpr std::uint32_t k_window = 512;
     const std::uint32_t c_first = share.first / pl.chunk;
     const auto c_last =
         static_cast<std::uint32_t>(std::min<long>(nchunk, (share.last + pl.chunk - 1) / pl.chunk));
     for (std::uint32_t c = c_first; c < c_last; ++c) {
-      const auto i0 = c * pl.chunk;
-      end = std::min(n, i0 + pl.chunk);
+      end = std::min(n, c * pl.chunk + pl.chunk);
+      for (std::uint32_t i0 = c * pl.chunk; i0 < end;) {
+        const std::uint32_t i1 = done != nullptr ? std::min(end, i0 + k_window) : end;
 #if PDEM_PAIR_AVX512
-      if (vector_scan) {
+        if (vector_scan) {
+          switch (mask) {
+            case 0:
+              scan(std::integral_constant<int, 0>{}, i0, i1);
+              break;
+            case 1:
+              scan(std::integral_constant<int, 1>{}, i0, i1);
+              break;
+            case 2:
+              scan(std::integral_constant<int, 2>{}, i0, i1);
+              break;
+            case 3:
+              scan(std::integral_constant<int, 3>{}, i0, i1);
+              break;
+            case 4:
+              scan(std::integral_constant<int, 4>{}, i0, i1);
+              break;
+            case 5:
+              scan(std::integral_constant<int, 5>{}, i0, i1);
+              break;
+            case 6:
+              scan(std::integral_constant<int, 6>{}, i0, i1);
+              break;
+            default:
+              scan(std::integral_constant<int, 7>{}, i0, i1);
+              break;
+          }
+          if (b.count > 0) flush();
+          if (done != nullptr) done->rows(thread, i0, i1);
+          i0 = i1;
+          continue;
+        }
+#endif
         switch (mask) {
           case 0:
-            scan(std::integral_constant<int, 0>{}, i0, end);
+            rows(std::integral_constant<int, 0>{}, i0, i1);
             break;
           case 1:
-            scan(std::integral_constant<int, 1>{}, i0, end);
+            rows(std::integral_constant<int, 1>{}, i0, i1);
             break;
           case 2:
-            scan(std::integral_constant<int, 2>{}, i0, end);
+            rows(std::integral_constant<int, 2>{}, i0, i1);
             break;
           case 3:
-            scan(std::integral_constant<int, 3>{}, i0, end);
+            rows(std::integral_constant<int, 3>{}, i0, i1);
             break;
           case 4:
-            scan(std::integral_constant<int, 4>{}, i0, end);
+            rows(std::integral_constant<int, 4>{}, i0, i1);
             break;
           case 5:
-            scan(std::integral_constant<int, 5>{}, i0, end);
+            rows(std::integral_constant<int, 5>{}, i0, i1);
             break;
           case 6:
-            scan(std::integral_constant<int, 6>{}, i0, end);
+            rows(std::integral_constant<int, 6>{}, i0, i1);
             break;
           default:
-            scan(std::integral_constant<int, 7>{}, i0, end);
+            rows(std::integral_constant<int, 7>{}, i0, i1);
             break;
         }
         if (b.count > 0) flush();
-        continue;
+        if (done != nullptr) done->rows(thread, i0, i1);
+        i0 = i1;
       }
-#endif
-      switch (mask) {
-        case 0:
-          rows(std::integral_constant<int, 0>{}, i0, end);
-          break;
-        case 1:
-          rows(std::integral_constant<int, 1>{}, i0, end);
-          break;
-        case 2:
-          rows(std::integral_constant<int, 2>{}, i0, end);
-          break;
-        case 3:
-          rows(std::integral_constant<int, 3>{}, i0, end);
-          break;
-        case 4:
-          rows(std::integral_constant<int, 4>{}, i0, end);
-          break;
-        case 5:
-          rows(std::integral_constant<int, 5>{}, i0, end);
-          break;
-        case 6:
-          rows(std::integral_constant<int, 6>{}, i0, end);
-          break;
-        default:
-          rows(std::integral_constant<int, 7>{}, i0, end);
-          break;
-      }
-      if (b.count > 0) flush();
     }
   }
 }
 
-void pair_forces_blocks(const Model& m, State& s, std::vector<ContactResult>* out) {
+void pair_forces_blocks(const Model& m, State& s, std::vector<ContactResult>* out, RowsDone* done) {
   with_contact_models(m.normal, m.rolling, [&]<NormalModel NM, RollingModel RM>() {
-    pair_forces_block<NM, RM>(m, s, out);
+    pair_forces_block<NM, RM>(m, s, out, done);
   });
 }
 
@@ -1094,8 +1105,8 @@ class WallStreamBlocks final : public WallStream {
 
 // This instruction set's entry points, for the dispatch in core/pair_forces.cpp.
 struct BlockKernels {
-  static void pairs(const Model& m, State& s, std::vector<ContactResult>* out) {
-    pair_forces_blocks(m, s, out);
+  static void pairs(const Model& m, State& s, std::vector<ContactResult>* out, RowsDone* done) {
+    pair_forces_blocks(m, s, out, done);
   }
   static void walls(const Model& m, State& s) { PDEM_PAIR_ISA::wall_forces_blocks(m, s); }
   static std::unique_ptr<WallStream> wall_stream(const Model& m, State& s) {

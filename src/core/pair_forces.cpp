@@ -268,10 +268,11 @@ void mark_held(const BigVector<ContactHistory>& history, BigVector<Held>& held) 
     held[k] = history[k].flags != 0 ? Held::yes : Held::no;
 }
 
-void pair_forces(const Model& m, State& s, PairKernel kernel, std::vector<ContactResult>* out) {
+void pair_forces(const Model& m, State& s, PairKernel kernel, std::vector<ContactResult>* out,
+                 RowsDone* done) {
   if (s.pairs.held.size() != s.pairs.history.size()) mark_held(s.pairs.history, s.pairs.held);
   if (kernel == PairKernel::scalar) return pair_forces_scalar_all(m, s, out);
-  with_block_kernels(kernel, [&](auto k) { k.pairs(m, s, out); });
+  with_block_kernels(kernel, [&](auto k) { k.pairs(m, s, out, done); });
 }
 
 std::unique_ptr<WallStream> make_wall_stream(const Model& m, State& s, PairKernel kernel) {
@@ -294,9 +295,12 @@ void index_pair_chunks(PairList& pl, std::size_t n) {
   BigVector<std::uint32_t>& tail = pl.cross_slot;  // first cross pair of each row, for now
   tail.resize(n);
   std::uint32_t slots = 0;
+  pl.chunk_reach.clear();
+  std::uint32_t reach = 0;
   for (std::uint32_t i0 = 0; i0 < nu; i0 += pl.chunk) {
     const std::uint32_t end = std::min(nu, i0 + pl.chunk);
     for (std::uint32_t i = i0; i < end; ++i) {
+      if (pl.begin[i + 1] > pl.begin[i]) reach = std::max(reach, pl.j[pl.begin[i + 1] - 1] + 1);
       std::uint32_t k = pl.begin[i + 1];
       while (k > pl.begin[i] && pl.j[k - 1] >= end) --k;
       tail[i] = k;
@@ -304,6 +308,7 @@ void index_pair_chunks(PairList& pl, std::size_t n) {
       slots += pl.begin[i + 1] - k;
       for (std::uint32_t q = k; q < pl.begin[i + 1]; ++q) pl.cross_begin[pl.j[q] + 1] += 1;
     }
+    pl.chunk_reach.push_back(reach);
   }
   pl.deferred.assign(slots, DeferredForce{});
   for (std::size_t i = 0; i < n; ++i) pl.cross_begin[i + 1] += pl.cross_begin[i];

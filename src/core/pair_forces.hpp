@@ -26,8 +26,23 @@ const char* pair_kernel_name(PairKernel kernel);
 // Adds every pair's force and torques to the particles' (which hold the wall forces), except the
 // j shares of pairs crossing chunks: those wait for add_deferred_forces(). `per_pair`, when given
 // (npair, zeroed), receives each evaluated pair's result (the tests compare kernels with it).
+//
+// `done`, when given (block kernels only), hears from each thread as its rows finish (RowsDone).
+class RowsDone;
 void pair_forces(const Model& model, State& state, PairKernel kernel = PairKernel::block,
-                 std::vector<ContactResult>* per_pair = nullptr);
+                 std::vector<ContactResult>* per_pair = nullptr, RowsDone* done = nullptr);
+
+// Told by each thread t of the pair phase's `threads` (in its own parallel region, so calls of
+// different threads run at once) when rows finish: after rows(t, first, last), rows first..last
+// - 1 and every row before them in thread t's share have added their pairs, so the forces of
+// particles first..last - 1 hold every pair but the shares deferred across chunks (no row after
+// them names them: rows list only partners after themselves).
+class RowsDone {
+ public:
+  virtual ~RowsDone() = default;
+  virtual void begin(int t, int threads) = 0;
+  virtual void rows(int t, std::uint32_t first, std::uint32_t last) = 0;
+};
 
 // Gravity and the contacts with every wall element but mesh triangles, evaluated in blocks by
 // the pair kernel `kernel` (not scalar): sets each particle's force and torque (zero for removed

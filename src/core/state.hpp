@@ -58,6 +58,9 @@ struct PairList {
   std::uint32_t chunk = 1;               // particles per chunk
   // (threads + 1) first chunk of each thread's share in the per-particle phases (thread_share())
   std::vector<std::uint32_t> thread_chunks;
+  // (nchunks) one past the largest partner of the rows of chunks 0..c (0 when none): particles
+  // from there on are named by no row before chunk c + 1.
+  std::vector<std::uint32_t> chunk_reach;
 
   DeferredForce& slot(std::uint32_t i, std::uint32_t k) { return deferred[k + cross_off[i]]; }
 };
@@ -144,6 +147,9 @@ struct State {
   bool needs_rebuild = true;
   // The last step left its gather and second half-kick to the next (step(), defer_kick).
   bool kick_pending = false;
+  // ... and its pair forces too (step.cpp, use_fused_pairs()): the next step evaluates them in
+  // its first pass, particle by particle as their rows finish.
+  bool pairs_pending = false;
   // The step's first pass has set every force to gravity and every torque to zero (zero both for
   // removed particles), as the wall stage would begin: it skips that (one pass fewer).
   bool forces_preset = false;
@@ -176,6 +182,7 @@ struct State {
   std::vector<std::vector<std::uint32_t>> scratch_past, scratch_past_walls;
   std::int64_t lists_kept = 0;  // steps on which particles had left their shares, lists held
   std::int64_t walls_in_first_pass = 0;  // steps whose first pass did the walls (walls_fused)
+  std::int64_t pairs_in_first_pass = 0;  // steps whose first pass did the last step's pairs
   OldLists old_lists;
   std::vector<std::vector<std::uint32_t>> scratch_rows;        // (nchunk)(*) pair rows being built
   std::vector<std::vector<std::uint32_t>> scratch_wall_cands;  // (nelem)(*) rebuild: candidates

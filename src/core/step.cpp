@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <optional>
 
 #include "core/neighbour.hpp"
 #include "core/pair_forces.hpp"
@@ -156,6 +157,7 @@ void wall_forces_after_fused(const Model& m, State& s) {
 }
 
 bool g_fused_walls = true;  // use_fused_walls()
+bool g_fused_pairs = true;  // use_fused_pairs()
 
 }  // namespace
 
@@ -172,7 +174,7 @@ namespace {
 
 // Wall forces (with gravity) set each particle's force and torque, then the pairs add theirs
 // (core/state.hpp, PairList: chunk by chunk), then the pairs crossing chunks add their j shares.
-void compute_contacts(const Model& m, State& s) {
+void compute_walls(const Model& m, State& s) {
   {
     PhaseTimer pt(s, k_wall_forces);
     if (s.walls_fused) {
@@ -184,6 +186,10 @@ void compute_contacts(const Model& m, State& s) {
     s.forces_preset = false;
     s.walls_fused = false;
   }
+}
+
+void compute_contacts(const Model& m, State& s) {
+  compute_walls(m, s);
   PhaseTimer pt(s, k_pair_forces);
   pair_forces(m, s);
 }
@@ -514,118 +520,258 @@ void kick_drift_v4(const Model& m, State& s, const DriftPass& d, std::size_t fir
 // (neighbour.hpp; the lists may still hold, lists_hold()). Then the domain and the sinks take the
 // particles they hold: lost (left the domain) or collected (centre inside a sink box), recorded in
 // id order. True when the neighbour lists must be rebuilt for the particles' moves.
-bool kick_drift_sense(const Model& m, State& s) {
-  Particles& p = s.p;
-  const long n = static_cast<long>(p.size());
-  const double h = 0.5 * m.dt;
-  auto& where = s.scratch_order;  // 0: stays, 1: lost, 2 + k: sink k
-  where.resize(p.size());
-  // Particles inserted since the rebuild have no shares: the lists are rebuilt anyway.
-  const bool test = s.skin_half.size() == p.size() && s.wall_half.size() == p.size();
-  const double* lim = s.skin_half.data();
-  const double* lim_w = s.wall_half.data();
-  // The last step's deferred shares and second half-kick come first, with the same force.
-  const bool pending = s.kick_pending;
-  const PairList& pl = s.pairs;
-  const double t_next = static_cast<double>(s.step + 1) * m.dt;  // s.time after this step
-  const Vec3 carried = s.skin_frame_velocity * (t_next - s.rebuild_time);
-  const bool per = m.any_periodic();
-  int any = 0, moved = 0;
-  double d2max = 0.0;  // the farthest move relative to the flow, squared
-  const auto nthr = static_cast<std::size_t>(std::max(1, omp_get_max_threads()));
-  s.scratch_past.resize(nthr);
-  s.scratch_past_walls.resize(nthr);
-  for (auto& v : s.scratch_past) v.clear();
-  for (auto& v : s.scratch_past_walls) v.clear();
+// The first pass's shared setup and its end (FirstPassThread does the particles).
+struct FirstPass {
+  struct alignas(64) Sums {  // one thread's
+    int any = 0, moved = 0;
+    double d2max = 0.0;  // the farthest move relative to the flow, squared
+  };
+  const Model& m;
+  State& s;
+  Particles& p;
+  double h;
+  std::uint32_t* where;  // 0: stays, 1: lost, 2 + k: sink k
+  bool test;             // the particles have shares (those inserted since the rebuild none)
+  const double *lim, *lim_w;
+  bool pending;  // the last step's deferred shares and second half-kick come first
+  const PairList& pl;
+  Vec3 carried;
+  bool per;
+  bool fuse;  // the analytic walls in this pass (below)
 #if PDEM_DRIFT_V4
-  const bool drift_v4 = drift_vector_supported() && !g_scalar_drift;
+  bool drift_v4;
 #endif
-  // The analytic walls in this pass, window by window right after the drift, while the
-  // particles' data are in the cache: exact for every particle still within its wall share (its
-  // lists hold every element it can touch, rebuilt or not); those past it wait for the wall
-  // stage (State::walls_fused). Not on steps that rebuild anyway or without shares.
-  const WallList& wl = s.walls;
-  const bool fuse = g_fused_walls && test && !s.needs_rebuild && wl.begin.size() == p.size() + 1 &&
-                    wl.held.size() == wl.history.size();
-#pragma omp parallel reduction(| : any, moved) reduction(max : d2max) if (n > k_parallel_min)
-  {
-    const ParticleShare share = thread_share(s, omp_get_thread_num(), omp_get_num_threads());
-    auto& past = s.scratch_past[static_cast<std::size_t>(omp_get_thread_num())];
-    auto& past_w = s.scratch_past_walls[static_cast<std::size_t>(omp_get_thread_num())];
-    const std::unique_ptr<WallStream> walls = fuse ? make_wall_stream(m, s) : nullptr;
-    auto one = [&](std::size_t i) {
-      Vec3 f = p.force[i], t = p.torque[i];
-      if (pending && pl.cross_begin[i] != pl.cross_begin[i + 1]) add_deferred_of(pl, i, f, t);
-      const Vec3 dv = f * (h * p.inv_mass[i]);
-      const Vec3 dw = t * (h * p.inv_inertia[i]);
-      // Used: the wall stage's starting values from here on (State::forces_preset).
-      p.force[i] = (p.flags[i] & k_removed) ? Vec3{} : m.gravity * p.mass[i];
-      p.torque[i] = Vec3{};
-      Vec3 v = p.vel[i], w = p.omega[i];
-      if (pending) v += dv, w += dw;  // the last step's second half
-      v += dv;
-      w += dw;
-      p.vel[i] = v;
-      p.omega[i] = w;
-      p.vel_pred[i] = v + dv;
-      p.omega_pred[i] = w + dw;
-      where[i] = 0;
-      if (!(p.flags[i] & k_removed)) where[i] = drift_one(m, p.pos[i], v);
-      any |= where[i] != 0;
-      if (test) {
-        Vec3 d = p.pos[i] - p.pos_at_rebuild[i];
-        if (per) d = m.min_image(d);
-        const double e2 = norm2(d - carried);
-        d2max = std::max(d2max, e2);
-        if (e2 > lim[i] * lim[i]) {
-          moved = 1;
-          past.push_back(static_cast<std::uint32_t>(i));
-        }
-        if (norm2(d) > lim_w[i] * lim_w[i]) {
-          moved = 1;
-          past_w.push_back(static_cast<std::uint32_t>(i));
-        }
-      }
-    };
-    auto drift = [&](std::size_t first, std::size_t last) {
+  std::vector<Sums> sums;
+
+  FirstPass(const Model& model, State& state)
+      : m(model), s(state), p(state.p), h(0.5 * model.dt), pl(state.pairs) {
+    auto& w = s.scratch_order;
+    w.resize(p.size());
+    where = w.data();
+    test = s.skin_half.size() == p.size() && s.wall_half.size() == p.size();
+    lim = s.skin_half.data();
+    lim_w = s.wall_half.data();
+    pending = s.kick_pending;
+    const double t_next = static_cast<double>(s.step + 1) * m.dt;  // s.time after this step
+    carried = s.skin_frame_velocity * (t_next - s.rebuild_time);
+    per = m.any_periodic();
+    const auto nthr = static_cast<std::size_t>(std::max(1, omp_get_max_threads()));
+    s.scratch_past.resize(nthr);
+    s.scratch_past_walls.resize(nthr);
+    for (auto& v : s.scratch_past) v.clear();
+    for (auto& v : s.scratch_past_walls) v.clear();
+    sums.assign(nthr, Sums{});
 #if PDEM_DRIFT_V4
-      if (drift_v4) {
-        const DriftPass dp{pending, test, carried, where.data(), lim, lim_w};
-        kick_drift_v4(m, s, dp, first, last, past, past_w, any, moved, d2max, one);
-        return;
-      }
+    drift_v4 = drift_vector_supported() && !g_scalar_drift;
 #endif
-      for (std::size_t i = first; i < last; ++i) one(i);
-    };
-    if (!walls) {
-      drift(share.first, share.last);
-    } else {
-      constexpr std::size_t k_window = 512;  // particles (~200 kB of their arrays: within L2)
-      std::array<bool, k_window> skip{};
-      for (std::size_t w0 = share.first; w0 < share.last; w0 += k_window) {
-        const std::size_t w1 = std::min<std::size_t>(share.last, w0 + k_window);
-        const std::size_t seen = past_w.size();
-        drift(w0, w1);
-        for (std::size_t i = w0; i < w1; ++i)
-          skip[i - w0] = where[i] != 0 || (p.flags[i] & k_removed) != 0;
-        for (std::size_t q = seen; q < past_w.size(); ++q) skip[past_w[q] - w0] = true;
-        walls->add_range(static_cast<std::uint32_t>(w0), static_cast<std::uint32_t>(w1),
-                         skip.data());
-      }
-      walls->finish();
+    // The analytic walls in this pass, window by window right after the drift, while the
+    // particles' data are in the cache: exact for every particle still within its wall share
+    // (its lists hold every element it can touch, rebuilt or not); those past it wait for the
+    // wall stage (State::walls_fused). Not on steps that rebuild anyway or without shares.
+    const WallList& wl = s.walls;
+    fuse = g_fused_walls && test && !s.needs_rebuild && wl.begin.size() == p.size() + 1 &&
+           wl.held.size() == wl.history.size();
+  }
+
+  // After every particle's pass: the sensed particles taken, and whether the lists must be
+  // rebuilt for the particles' moves.
+  bool end() {
+    int any = 0, moved = 0;
+    double d2max = 0.0;
+    for (const Sums& t : sums) {
+      any |= t.any;
+      moved |= t.moved;
+      d2max = std::max(d2max, t.d2max);
+    }
+    s.walls_fused = fuse;
+    s.kick_pending = false;
+    s.forces_preset = true;
+    if (any) take_sensed(m, s);
+    if (!test) return true;
+    if (!moved) return false;
+    if (m.skin_check_local && lists_hold(m, s, carried, std::sqrt(d2max))) {
+      s.lists_kept += 1;
+      return false;
+    }
+    return true;
+  }
+};
+
+// One thread's part of the first pass: the particles of the ranges it is handed (each in
+// ascending order, no particle twice), then done().
+class FirstPassThread {
+ public:
+  FirstPassThread(FirstPass& fp, int thread)
+      : fp_(fp),
+        thread_(static_cast<std::size_t>(thread)),
+        past_(fp.s.scratch_past[thread_]),
+        past_w_(fp.s.scratch_past_walls[thread_]),
+        walls_(fp.fuse ? make_wall_stream(fp.m, fp.s) : nullptr) {}
+
+  void range(std::size_t first, std::size_t last) {
+    if (!walls_) {
+      drift(first, last);
+      return;
+    }
+    constexpr std::size_t k_window = 512;  // particles (~200 kB of their arrays: within L2)
+    std::array<bool, k_window> skip{};
+    const Particles& p = fp_.p;
+    for (std::size_t w0 = first; w0 < last; w0 += k_window) {
+      const std::size_t w1 = std::min<std::size_t>(last, w0 + k_window);
+      const std::size_t seen = past_w_.size();
+      drift(w0, w1);
+      for (std::size_t i = w0; i < w1; ++i)
+        skip[i - w0] = fp_.where[i] != 0 || (p.flags[i] & k_removed) != 0;
+      for (std::size_t q = seen; q < past_w_.size(); ++q) skip[past_w_[q] - w0] = true;
+      walls_->add_range(static_cast<std::uint32_t>(w0), static_cast<std::uint32_t>(w1),
+                        skip.data());
     }
   }
-  s.walls_fused = fuse;
-  s.kick_pending = false;
-  s.forces_preset = true;
-  if (any) take_sensed(m, s);
-  if (!test) return true;
-  if (!moved) return false;
-  if (m.skin_check_local && lists_hold(m, s, carried, std::sqrt(d2max))) {
-    s.lists_kept += 1;
-    return false;
+
+  void done() {
+    if (walls_) walls_->finish();
+    FirstPass::Sums& t = fp_.sums[thread_];
+    t.any |= any_;
+    t.moved |= moved_;
+    t.d2max = std::max(t.d2max, d2max_);
   }
-  return true;
+
+ private:
+  void one(std::size_t i) {
+    const FirstPass& f = fp_;
+    const Model& m = f.m;
+    Particles& p = f.p;
+    const double h = f.h;
+    Vec3 force = p.force[i], t = p.torque[i];
+    if (f.pending && f.pl.cross_begin[i] != f.pl.cross_begin[i + 1])
+      add_deferred_of(f.pl, i, force, t);
+    const Vec3 dv = force * (h * p.inv_mass[i]);
+    const Vec3 dw = t * (h * p.inv_inertia[i]);
+    // Used: the wall stage's starting values from here on (State::forces_preset).
+    p.force[i] = (p.flags[i] & k_removed) ? Vec3{} : m.gravity * p.mass[i];
+    p.torque[i] = Vec3{};
+    Vec3 v = p.vel[i], w = p.omega[i];
+    if (f.pending) v += dv, w += dw;  // the last step's second half
+    v += dv;
+    w += dw;
+    p.vel[i] = v;
+    p.omega[i] = w;
+    p.vel_pred[i] = v + dv;
+    p.omega_pred[i] = w + dw;
+    f.where[i] = 0;
+    if (!(p.flags[i] & k_removed)) f.where[i] = drift_one(m, p.pos[i], v);
+    any_ |= f.where[i] != 0;
+    if (f.test) {
+      Vec3 d = p.pos[i] - p.pos_at_rebuild[i];
+      if (f.per) d = m.min_image(d);
+      const double e2 = norm2(d - f.carried);
+      d2max_ = std::max(d2max_, e2);
+      if (e2 > f.lim[i] * f.lim[i]) {
+        moved_ = 1;
+        past_.push_back(static_cast<std::uint32_t>(i));
+      }
+      if (norm2(d) > f.lim_w[i] * f.lim_w[i]) {
+        moved_ = 1;
+        past_w_.push_back(static_cast<std::uint32_t>(i));
+      }
+    }
+  }
+
+  void drift(std::size_t first, std::size_t last) {
+#if PDEM_DRIFT_V4
+    if (fp_.drift_v4) {
+      const DriftPass dp{fp_.pending, fp_.test, fp_.carried, fp_.where, fp_.lim, fp_.lim_w};
+      kick_drift_v4(fp_.m, fp_.s, dp, first, last, past_, past_w_, any_, moved_, d2max_,
+                    [this](std::size_t i) { one(i); });
+      return;
+    }
+#endif
+    for (std::size_t i = first; i < last; ++i) one(i);
+  }
+
+  FirstPass& fp_;
+  std::size_t thread_;
+  std::vector<std::uint32_t>& past_;
+  std::vector<std::uint32_t>& past_w_;
+  std::unique_ptr<WallStream> walls_;
+  int any_ = 0, moved_ = 0;
+  double d2max_ = 0.0;
+};
+
+bool kick_drift_sense(const Model& m, State& s) {
+  FirstPass fp(m, s);
+  const long n = static_cast<long>(s.p.size());
+#pragma omp parallel if (n > k_parallel_min)
+  {
+    const int t = omp_get_thread_num();
+    const ParticleShare share = thread_share(s, t, omp_get_num_threads());
+    FirstPassThread pass(fp, t);
+    pass.range(share.first, share.last);
+    pass.done();
+  }
+  return fp.end();
+}
+
+// The last step's pair forces (State::pairs_pending) and this step's first pass in one: each
+// thread hands the first pass its particles as their rows finish (RowsDone), all but those that
+// rows of the threads before it name (up to the reach of the chunks before its share: their
+// forces are not whole until those threads are done), which follow after the pair phase.
+bool pairs_and_first_pass(const Model& m, State& s) {
+  FirstPass fp(m, s);
+  class Hand final : public RowsDone {
+   public:
+    Hand(FirstPass& fp, const State& s) : fp_(fp), s_(s) {
+      threads_.resize(std::max<std::size_t>(1, fp.sums.size()));
+      wait_.resize(threads_.size());
+    }
+    void begin(int t, int threads) override {
+      const auto ut = static_cast<std::size_t>(t);
+      const ParticleShare share = thread_share(s_, t, threads);
+      const PairList& pl = s_.pairs;
+      std::uint32_t from = share.first;
+      if (share.first > 0 && share.first % pl.chunk == 0) {
+        const std::size_t c = share.first / pl.chunk - 1;
+        if (c < pl.chunk_reach.size()) from = std::max(from, pl.chunk_reach[c]);
+      } else if (share.first > 0) {
+        from = share.last;  // (not at a chunk boundary: none handed early)
+      }
+      wait_[ut] = {share.first, std::min(from, share.last), share.last};
+      threads_[ut].emplace(fp_, t);
+    }
+    void rows(int t, std::uint32_t first, std::uint32_t last) override {
+      const auto ut = static_cast<std::size_t>(t);
+      const std::uint32_t lo = std::max(first, wait_[ut].from);
+      if (lo < last) threads_[ut]->range(lo, last);
+    }
+    // After the pair phase: the particles that waited, and the ones past the listed rows
+    // (inserted since the rebuild, which have none).
+    void rest(int t) {
+      const auto ut = static_cast<std::size_t>(t);
+      if (!threads_[ut]) return;
+      threads_[ut]->range(wait_[ut].first, wait_[ut].from);
+      const auto n_listed = static_cast<std::uint32_t>(s_.pairs.begin.size() - 1);
+      const std::uint32_t tail = std::max(wait_[ut].from, n_listed);
+      if (tail < wait_[ut].last) threads_[ut]->range(tail, wait_[ut].last);
+      threads_[ut]->done();
+      threads_[ut].reset();
+    }
+
+   private:
+    struct Wait {
+      std::uint32_t first, from, last;
+    };
+    FirstPass& fp_;
+    const State& s_;
+    std::vector<std::optional<FirstPassThread>> threads_;
+    std::vector<Wait> wait_;
+  } hand(fp, s);
+  pair_forces(m, s, PairKernel::block, nullptr, &hand);
+  s.pairs_pending = false;
+  s.pairs_in_first_pass += 1;
+  const long n = static_cast<long>(s.p.size());
+#pragma omp parallel if (n > k_parallel_min)
+  hand.rest(omp_get_thread_num());
+  return fp.end();
 }
 
 bool factory_due(const Model& m, const Factory& fac, const FactoryState& fs, double time) {
@@ -749,7 +895,10 @@ void initialize(const Model& m, State& s) {
 
 void step(const Model& m, State& s, bool defer_kick) {
   bool moved = false;
-  {
+  if (s.pairs_pending) {
+    PhaseTimer pt(s, k_pair_forces);
+    moved = pairs_and_first_pass(m, s);
+  } else {
     PhaseTimer pt(s, k_integrate);
     moved = kick_drift_sense(m, s);
   }
@@ -764,7 +913,14 @@ void step(const Model& m, State& s, bool defer_kick) {
   bool due = false;
   for (std::size_t f = 0; f < m.factories.size(); ++f)
     due = due || factory_due(m, m.factories[f], s.factories[f], s.time);
-  evaluate_forces_and_kick(m, s, defer_kick && !due);
+  if (defer_kick && !due && g_fused_pairs) {
+    // The walls now, the pairs in the next step's first pass (pairs_and_first_pass()).
+    compute_walls(m, s);
+    s.pairs_pending = true;
+    s.kick_pending = true;
+  } else {
+    evaluate_forces_and_kick(m, s, defer_kick && !due);
+  }
   {
     PhaseTimer pt(s, k_integrate);
     run_factories(m, s);
@@ -779,6 +935,10 @@ void use_fused_walls(bool fused) {
   g_fused_walls = fused;
 }
 
+void use_fused_pairs(bool fused) {
+  g_fused_pairs = fused;
+}
+
 bool drift_vector_supported() {
 #if PDEM_DRIFT_V4
   static const bool v4 = __builtin_cpu_supports("x86-64-v4");
@@ -789,6 +949,11 @@ bool drift_vector_supported() {
 }
 
 void finish_step(const Model& m, State& s) {
+  if (s.pairs_pending) {
+    PhaseTimer pt(s, k_pair_forces);
+    pair_forces(m, s);
+    s.pairs_pending = false;
+  }
   if (!s.kick_pending) return;
   PhaseTimer pt(s, k_gather);
   second_half_kick(m, s);

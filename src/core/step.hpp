@@ -30,6 +30,12 @@ void use_scalar_drift(bool scalar);
 // the drift leaves each window of particles (the default): the same bits as the wall stage after
 // it (use_fused_walls(false), the reference for tests). State::walls_fused.
 void use_fused_walls(bool fused);
+// A deferred step's pair forces evaluated in the next step's first pass (the default): each
+// thread's particles are half-kicked, drifted and sensed window by window as soon as their
+// rows are done, while their data are still in the cache, instead of in a pass of their own;
+// those named by another thread's rows wait for it to finish. The same bits as the pair phase
+// followed by the first pass (use_fused_pairs(false), the reference for tests).
+void use_fused_pairs(bool fused);
 
 // Gravity and the wall forces: each particle's force and torque set to them (the pairs add
 // theirs after). `scalar` runs contact_law() contact by contact (the reference); the block

@@ -140,6 +140,7 @@ nlohmann::json run_json(const Case& c, const State& s, const RunSummary& r, int 
   // Steps whose first pass also did the analytic walls (State::walls_fused; the others: rebuilds
   // forced by insertions or by the particles' shares missing).
   j["walls_in_first_pass"] = s.walls_in_first_pass;
+  j["pairs_in_first_pass"] = s.pairs_in_first_pass;
   j["engine_bytes"] = engine_bytes(s);
   {  // the physics as the case gave it, for the report and for whoever reruns it
     nlohmann::json mats = nlohmann::json::array(), inter = nlohmann::json::array();

@@ -197,5 +197,52 @@ TEST(FusedWalls, SameBitsAsTheWallStage) {
   use_fused_walls(true);
 }
 
+// The pair forces of a deferred step evaluated in the next step's first pass, each thread's
+// particles kicked and drifted window by window as their rows finish (use_fused_pairs()), against
+// the pair phase followed by a first pass of its own: the crowd with JKR cohesion, rolling
+// friction and a spinning roll, the rain's batches (their steps are not fused), the sink, at one,
+// two and three threads (each thread after the first waits for the particles the rows before its
+// share name): the same bits after every step, and the fused path taken on most steps.
+TEST(FusedPairs, SameBitsAsThePairPhase) {
+  Model m = crowd_model();
+  m.normal = NormalModel::jkr;
+  set_pair(m, 0, 0, Interaction{0.3, 0.5, 0.0, 2.0, 0.0, 0.0, 1.0});
+  set_pair(m, 0, 1, Interaction{0.3, 0.5, 0.05, 1.0, 0.0, 0.0, 1.0});
+  m.rolling = RollingModel::constant_torque;
+  m.cylinders.push_back(
+      CylinderWall{Vec3{0.1, 0.1, 0.03}, Vec3{1, 0, 0}, 0.012, 0.2, 8.0, WallCommon{1, false}});
+  for (const int threads : {1, 2, 3}) {
+    omp_set_num_threads(threads);
+    State apart = crowd(m), fused = crowd(m);
+    const int steps = 1200;
+    for (int k = 0; k < steps; ++k) {
+      use_fused_pairs(false);
+      step(m, apart, /*defer_kick=*/true);
+      use_fused_pairs(true);
+      step(m, fused, /*defer_kick=*/true);
+      ASSERT_TRUE(same_bits(apart.p.pos, fused.p.pos)) << "step " << k << " threads " << threads;
+      if (k % 300 == 299) {  // an output: both finished
+        finish_step(m, apart);
+        finish_step(m, fused);
+        ASSERT_FALSE(fused.pairs_pending);
+        expect_same_particles(apart.p, fused.p);
+      }
+    }
+    finish_step(m, apart);
+    finish_step(m, fused);
+    expect_same_particles(apart.p, fused.p);
+    EXPECT_EQ(apart.rebuilds, fused.rebuilds);
+    EXPECT_EQ(apart.lists_kept, fused.lists_kept);
+    EXPECT_EQ(apart.sinks[0].count, fused.sinks[0].count);
+    EXPECT_GT(fused.sinks[0].count, 0u);
+    EXPECT_EQ(apart.pairs_in_first_pass, 0);
+    EXPECT_GT(fused.pairs_in_first_pass, steps * 3 / 4) << "threads " << threads;
+    EXPECT_GT(fused.rebuilds, 20);
+    EXPECT_FALSE(fused.pairs.deferred.empty());  // pairs across chunks
+  }
+  use_fused_pairs(true);
+  omp_set_num_threads(2);
+}
+
 }  // namespace
 }  // namespace pdem::test
