@@ -172,8 +172,8 @@ void wall_forces(const Model& m, State& s, PairKernel kernel) {
 
 namespace {
 
-// Wall forces (with gravity) set each particle's force and torque, then the pairs add theirs
-// (core/state.hpp, PairList: chunk by chunk), then the pairs crossing chunks add their j shares.
+// Wall forces (with gravity) set each particle's force and torque (the first pass may have
+// done most of them: State::walls_fused).
 void compute_walls(const Model& m, State& s) {
   {
     PhaseTimer pt(s, k_wall_forces);
@@ -188,6 +188,8 @@ void compute_walls(const Model& m, State& s) {
   }
 }
 
+// The walls, then the pairs add theirs (core/state.hpp, PairList: chunk by chunk); the pairs
+// crossing chunks add their j shares later (add_deferred_forces() or the next first pass).
 void compute_contacts(const Model& m, State& s) {
   compute_walls(m, s);
   PhaseTimer pt(s, k_pair_forces);
