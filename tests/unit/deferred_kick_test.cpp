@@ -49,6 +49,18 @@ Model crowd_model() {
   return m;
 }
 
+// The crowd with JKR cohesion (contacts held apart), rolling friction and a spinning roll.
+Model cohesive_crowd_model() {
+  Model m = crowd_model();
+  m.normal = NormalModel::jkr;
+  set_pair(m, 0, 0, Interaction{0.3, 0.5, 0.0, 2.0, 0.0, 0.0, 1.0});
+  set_pair(m, 0, 1, Interaction{0.3, 0.5, 0.05, 1.0, 0.0, 0.0, 1.0});
+  m.rolling = RollingModel::constant_torque;
+  m.cylinders.push_back(
+      CylinderWall{Vec3{0.1, 0.1, 0.03}, Vec3{1, 0, 0}, 0.012, 0.2, 8.0, WallCommon{1, false}});
+  return m;
+}
+
 State crowd(const Model& m) {
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -149,13 +161,7 @@ TEST(DriftPass, VectorBlocksGiveTheScalarBits) {
 // triangle the rain falls on (a particle past its wall share then rebuilds the lists), at one and
 // two threads: the same bits, step for step.
 TEST(FusedWalls, SameBitsAsTheWallStage) {
-  Model m = crowd_model();
-  m.normal = NormalModel::jkr;
-  set_pair(m, 0, 0, Interaction{0.3, 0.5, 0.0, 2.0, 0.0, 0.0, 1.0});
-  set_pair(m, 0, 1, Interaction{0.3, 0.5, 0.05, 1.0, 0.0, 0.0, 1.0});
-  m.rolling = RollingModel::constant_torque;
-  m.cylinders.push_back(
-      CylinderWall{Vec3{0.1, 0.1, 0.03}, Vec3{1, 0, 0}, 0.012, 0.2, 8.0, WallCommon{1, false}});
+  Model m = cohesive_crowd_model();
   const auto stl = std::filesystem::temp_directory_path() / "pdem_fused_walls_ramp.stl";
   std::ofstream(stl) << "solid r\n facet normal 0 0 1\n  outer loop\n"
                         "   vertex 0.0 0.1 0.15\n   vertex 0.2 0.1 0.15\n"
@@ -204,13 +210,7 @@ TEST(FusedWalls, SameBitsAsTheWallStage) {
 // two and three threads (each thread after the first waits for the particles the rows before its
 // share name): the same bits after every step, and the fused path taken on most steps.
 TEST(FusedPairs, SameBitsAsThePairPhase) {
-  Model m = crowd_model();
-  m.normal = NormalModel::jkr;
-  set_pair(m, 0, 0, Interaction{0.3, 0.5, 0.0, 2.0, 0.0, 0.0, 1.0});
-  set_pair(m, 0, 1, Interaction{0.3, 0.5, 0.05, 1.0, 0.0, 0.0, 1.0});
-  m.rolling = RollingModel::constant_torque;
-  m.cylinders.push_back(
-      CylinderWall{Vec3{0.1, 0.1, 0.03}, Vec3{1, 0, 0}, 0.012, 0.2, 8.0, WallCommon{1, false}});
+  Model m = cohesive_crowd_model();
   for (const int threads : {1, 2, 3}) {
     omp_set_num_threads(threads);
     State apart = crowd(m), fused = crowd(m);
