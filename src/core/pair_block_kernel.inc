@@ -856,7 +856,9 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
     // With `done`: windows of rows, each flushed and reported (the same pairs in the same order,
     // so the same sums; only the blocks are cut at the windows' ends).
     constexpr std::uint32_t k_window = 512;
-    const std::uint32_t c_first = share.first / pl.chunk;
+    // (A share starts on a chunk's first particle, or past the listed ones when it has no
+    // chunk: rounded up, none then.)
+    const std::uint32_t c_first = (share.first + pl.chunk - 1) / pl.chunk;
     const auto c_last =
         static_cast<std::uint32_t>(std::min<long>(nchunk, (share.last + pl.chunk - 1) / pl.chunk));
     for (std::uint32_t c = c_first; c < c_last; ++c) {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdlib>
 
 #include "core/pair_block.hpp"
 #include "core/wall_contacts.hpp"
@@ -320,28 +321,66 @@ void index_pair_chunks(PairList& pl, std::size_t n) {
   pl.cross_slot.swap(cross);
 }
 
+namespace {
+// use_measured_shares(); PDEM_COUNTED_SHARES=1 in the environment starts it off (to compare the
+// two plans with one binary).
+bool g_measured_shares = std::getenv("PDEM_COUNTED_SHARES") == nullptr;
+}  // namespace
+
+void use_measured_shares(bool measured) {
+  g_measured_shares = measured;
+}
+
 void plan_thread_shares(State& s, int threads) {
   PairList& pl = s.pairs;
   const auto n = static_cast<std::uint32_t>(pl.begin.empty() ? 0 : pl.begin.size() - 1);
   const std::uint32_t nchunk = (n + pl.chunk - 1) / pl.chunk;
   const WallList& wl = s.walls;
   const bool walls = wl.begin.size() == pl.begin.size();
-  auto work_before = [&](std::uint32_t c) {  // of the chunks before chunk c
-    const std::uint32_t i = std::min(n, c * pl.chunk);
-    return static_cast<double>(pl.begin[i]) + (walls ? wl.begin[i] : 0.0) + i;
-  };
-  const double total = work_before(nchunk);
   const auto tu = static_cast<std::uint32_t>(std::max(1, threads));
+  ShareTiming& st = s.share_timing;
+  // Each chunk's cost: the time the threads took on it per fused pass (ShareTiming), an
+  // exponential mean over the periods between rebuilds (one noisy period, a core slowed by a
+  // neighbour, moves it by a third of its error). A rebuild moves few particles from one chunk
+  // to another (the order is by cell, as before; only those collected and inserted since shift
+  // it), so chunk c's time is taken for the new chunk c. Without timings (the first plan, another
+  // chunk count, use_measured_shares(false)): the work counted, pairs, wall candidates and
+  // particles.
+  const bool timed = g_measured_shares && tu > 1 && st.passes > 0 &&
+                     st.chunk_busy.size() == nchunk && st.cost.size() == nchunk;
+  if (timed) {
+    constexpr double k_gain = 1.0 / 3.0;
+    const double per_pass = 1.0 / static_cast<double>(st.passes);
+    for (std::uint32_t c = 0; c < nchunk; ++c)
+      st.cost[c] += k_gain * (st.chunk_busy[c] * per_pass - st.cost[c]);
+  } else if (st.cost.size() != nchunk || !g_measured_shares) {
+    st.cost.assign(nchunk, 0.0);
+  }
+  bool have_cost = g_measured_shares && tu > 1;
+  for (std::uint32_t c = 0; c < nchunk && have_cost; ++c) have_cost = st.cost[c] > 0.0;
+  std::vector<double> before(nchunk + 1, 0.0);  // cost of the chunks before chunk c
+  for (std::uint32_t c = 0; c < nchunk; ++c) {
+    double w = st.cost[c];
+    if (!have_cost) {
+      const std::uint32_t i0 = c * pl.chunk, i1 = std::min(n, i0 + pl.chunk);
+      w = static_cast<double>(pl.begin[i1] - pl.begin[i0]) +
+          (walls ? static_cast<double>(wl.begin[i1] - wl.begin[i0]) : 0.0) + (i1 - i0);
+    }
+    before[c + 1] = before[c] + w;
+  }
+  const double total = before[nchunk];
   pl.thread_chunks.assign(tu + 1, nchunk);
   pl.thread_chunks[0] = 0;
   std::uint32_t c = 0;
   for (std::uint32_t t = 1; t < tu; ++t) {
     const double target = total * t / tu;
-    while (c < nchunk && work_before(c + 1) <= target) ++c;
+    while (c < nchunk && before[c + 1] <= target) ++c;
     // The boundary nearer the target of the two around it.
-    if (c < nchunk && target - work_before(c) > work_before(c + 1) - target) ++c;
+    if (c < nchunk && target - before[c] > before[c + 1] - target) ++c;
     pl.thread_chunks[t] = c;
   }
+  st.chunk_busy.assign(nchunk, 0.0);
+  st.passes = 0;
 }
 
 ParticleShare thread_share(const State& s, int t, int threads) {

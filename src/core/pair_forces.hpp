@@ -93,7 +93,14 @@ void mark_held(const BigVector<ContactHistory>& history, BigVector<Held>& held);
 // rebuild; thread_share() gives thread t of `threads` its particles [first, last) of n (an even
 // split of the chunks when no plan was made for that many threads; particles inserted since
 // the rebuild go to the last thread). Which thread adds up a particle changes no sum.
+// Once the fused pair passes have timed the chunks (State::share_timing), the shares divide
+// their measured cost evenly instead of the counted work: a thread no longer waits for another
+// whose particles (a dense bed against a thin stream) or core are slower. Timing moves which
+// thread takes a chunk, never a bit (tests/unit/deferred_kick_test.cpp, MeasuredShares).
+// use_measured_shares(false), or PDEM_COUNTED_SHARES=1 in the environment: the counted work
+// always (for comparing the two with one binary).
 void plan_thread_shares(State& state, int threads);
+void use_measured_shares(bool measured);
 struct ParticleShare {
   std::uint32_t first, last;
 };

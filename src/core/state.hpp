@@ -136,6 +136,21 @@ struct OldLists {
   BigVector<Vec3> pair_roll, wall_roll;
 };
 
+// What the chunks of the per-particle phases cost (plan_thread_shares()): the seconds the
+// threads spent on each chunk's rows and particles in the fused pair passes (step.cpp,
+// pairs_and_first_pass()) since the last plan, and an exponential mean of the seconds per pass
+// over the plans before; the next plan cuts the shares where that time, not the counted work,
+// comes out even.
+struct ShareTiming {
+  std::vector<double> chunk_busy;  // (nchunk) s since the plan
+  std::int64_t passes = 0;         // fused passes since the plan
+  std::vector<double> cost;        // (nchunk) s per pass
+  // Whole run (run.json): each thread's busy seconds, and the sum over the fused passes of the
+  // slowest thread's (the rest is time the others waited).
+  std::vector<double> busy_total;
+  double slowest_total = 0.0;
+};
+
 struct State {
   Particles p;
   PairList pairs;
@@ -183,6 +198,7 @@ struct State {
   std::int64_t lists_kept = 0;  // steps on which particles had left their shares, lists held
   std::int64_t walls_in_first_pass = 0;  // steps whose first pass did the walls (walls_fused)
   std::int64_t pairs_in_first_pass = 0;  // steps whose first pass did the last step's pairs
+  ShareTiming share_timing;
   OldLists old_lists;
   std::vector<std::vector<std::uint32_t>> scratch_rows;        // (nchunk)(*) pair rows being built
   std::vector<std::vector<std::uint32_t>> scratch_wall_cands;  // (nelem)(*) rebuild: candidates

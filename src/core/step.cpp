@@ -722,9 +722,11 @@ bool pairs_and_first_pass(const Model& m, State& s) {
   FirstPass fp(m, s);
   class Hand final : public RowsDone {
    public:
-    Hand(FirstPass& fp, const State& s) : fp_(fp), s_(s) {
+    Hand(FirstPass& fp, State& s) : fp_(fp), s_(s), timing_(s.share_timing) {
       threads_.resize(std::max<std::size_t>(1, fp.sums.size()));
       wait_.resize(threads_.size());
+      stamp_.resize(threads_.size());
+      busy_.assign(threads_.size(), 0.0);
     }
     void begin(int t, int threads) override {
       const auto ut = static_cast<std::size_t>(t);
@@ -739,33 +741,64 @@ bool pairs_and_first_pass(const Model& m, State& s) {
       }
       wait_[ut] = {share.first, std::min(from, share.last), share.last};
       threads_[ut].emplace(fp_, t);
+      stamp_[ut] = Clock::now();
     }
     void rows(int t, std::uint32_t first, std::uint32_t last) override {
       const auto ut = static_cast<std::size_t>(t);
       const std::uint32_t lo = std::max(first, wait_[ut].from);
       if (lo < last) threads_[ut]->range(lo, last);
+      lap(ut, first);  // the window's rows (since the last lap) and its particles' first pass
     }
     // After the pair phase: the particles that waited, and the ones past the listed rows
     // (inserted since the rebuild, which have none).
     void rest(int t) {
       const auto ut = static_cast<std::size_t>(t);
       if (!threads_[ut]) return;
+      stamp_[ut] = Clock::now();
       threads_[ut]->range(wait_[ut].first, wait_[ut].from);
       const auto n_listed = static_cast<std::uint32_t>(s_.pairs.begin.size() - 1);
       const std::uint32_t tail = std::max(wait_[ut].from, n_listed);
       if (tail < wait_[ut].last) threads_[ut]->range(tail, wait_[ut].last);
       threads_[ut]->done();
       threads_[ut].reset();
+      lap(ut, wait_[ut].first);  // (the share's first chunk: its particles waited)
+    }
+    // The pass's timings to State::share_timing (plan_thread_shares()).
+    void book() {
+      ShareTiming& st = timing_;
+      st.passes += 1;
+      const std::size_t nt = busy_.size();
+      if (st.busy_total.size() != nt) st.busy_total.assign(nt, 0.0);
+      double slowest = 0.0;
+      for (std::size_t t = 0; t < nt; ++t) {
+        st.busy_total[t] += busy_[t];
+        slowest = std::max(slowest, busy_[t]);
+      }
+      st.slowest_total += slowest;
     }
 
    private:
+    using Clock = std::chrono::steady_clock;
+    // Thread t's time since its last stamp, to its total and to the chunk of particle i.
+    void lap(std::size_t t, std::uint32_t i) {
+      const Clock::time_point now = Clock::now();
+      const double dt = std::chrono::duration<double>(now - stamp_[t]).count();
+      stamp_[t] = now;
+      busy_[t] += dt;
+      std::vector<double>& chunks = timing_.chunk_busy;
+      if (!chunks.empty())
+        chunks[std::min<std::size_t>(i / s_.pairs.chunk, chunks.size() - 1)] += dt;
+    }
     struct Wait {
       std::uint32_t first, from, last;
     };
     FirstPass& fp_;
     const State& s_;
+    ShareTiming& timing_;  // (each thread writes its own chunks' entries)
     std::vector<std::optional<FirstPassThread>> threads_;
     std::vector<Wait> wait_;
+    std::vector<Clock::time_point> stamp_;
+    std::vector<double> busy_;
   } hand(fp, s);
   pair_forces(m, s, PairKernel::block, nullptr, &hand);
   s.pairs_pending = false;
@@ -773,6 +806,7 @@ bool pairs_and_first_pass(const Model& m, State& s) {
   const long n = static_cast<long>(s.p.size());
 #pragma omp parallel if (n > k_parallel_min)
   hand.rest(omp_get_thread_num());
+  hand.book();
   return fp.end();
 }
 

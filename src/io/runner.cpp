@@ -141,6 +141,17 @@ nlohmann::json run_json(const Case& c, const State& s, const RunSummary& r, int 
   // forced by insertions or by the particles' shares missing).
   j["walls_in_first_pass"] = s.walls_in_first_pass;
   j["pairs_in_first_pass"] = s.pairs_in_first_pass;
+  // The fused pair passes: each thread's busy seconds, and the share of the slowest thread's
+  // time the others spent waiting for it (0: even; the shares follow the measured time).
+  {
+    const ShareTiming& st = s.share_timing;
+    j["thread_busy_seconds"] = st.busy_total;
+    double sum = 0.0;
+    for (const double b : st.busy_total) sum += b;
+    const auto nt = static_cast<double>(st.busy_total.size());
+    j["thread_wait_fraction"] =
+        st.slowest_total > 0.0 && nt > 1.0 ? 1.0 - sum / (nt * st.slowest_total) : 0.0;
+  }
   j["engine_bytes"] = engine_bytes(s);
   {  // the physics as the case gave it, for the report and for whoever reruns it
     nlohmann::json mats = nlohmann::json::array(), inter = nlohmann::json::array();

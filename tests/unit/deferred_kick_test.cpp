@@ -10,6 +10,8 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <set>
+#include <vector>
 
 #include "core/step.hpp"
 #include "geometry/mesh.hpp"
@@ -241,6 +243,101 @@ TEST(FusedPairs, SameBitsAsThePairPhase) {
     EXPECT_FALSE(fused.pairs.deferred.empty());  // pairs across chunks
   }
   use_fused_pairs(true);
+  omp_set_num_threads(2);
+}
+
+// The cut between threads where the chunks' costs (ShareTiming::cost) are nearest each even
+// fraction of their sum, the first of two equally near: found by looking at every cut.
+std::vector<std::uint32_t> nearest_cuts(const std::vector<double>& cost, int threads) {
+  std::vector<double> before(cost.size() + 1, 0.0);
+  for (std::size_t c = 0; c < cost.size(); ++c) before[c + 1] = before[c] + cost[c];
+  std::vector<std::uint32_t> cuts{0};
+  for (int t = 1; t < threads; ++t) {
+    const double target = before.back() * t / threads;
+    std::size_t best = 0;
+    for (std::size_t c = 1; c < before.size(); ++c)
+      if (std::abs(before[c] - target) < std::abs(before[best] - target)) best = c;
+    cuts.push_back(static_cast<std::uint32_t>(best));
+  }
+  cuts.push_back(static_cast<std::uint32_t>(cost.size()));
+  return cuts;
+}
+
+// The shares follow the chunks' measured costs (plan_thread_shares()): given costs, the cuts
+// fall where the costs divide nearest to evenly (against every cut tried); without them, where
+// the counted work (pairs, wall candidates, particles) does.
+TEST(MeasuredShares, CutsWhereTheCostsDivideEvenly) {
+  const Model m = cohesive_crowd_model();
+  State s = crowd(m);
+  const PairList& pl = s.pairs;
+  const auto n = static_cast<std::uint32_t>(s.p.size());
+  const std::uint32_t nchunk = (n + pl.chunk - 1) / pl.chunk;
+  ASSERT_GE(nchunk, 5u);
+  for (const int threads : {2, 3}) {
+    for (const std::vector<double>& cost :
+         {std::vector<double>{9, 1, 1, 1, 1, 1}, std::vector<double>{1, 1, 1, 1, 2, 30},
+          std::vector<double>{1, 3, 1, 3, 1, 3}}) {
+      std::vector<double> c(cost.begin(), cost.end());
+      c.resize(nchunk, 1.0);
+      s.share_timing.cost = c;
+      s.share_timing.passes = 0;  // no new period: the costs as they are
+      plan_thread_shares(s, threads);
+      EXPECT_EQ(pl.thread_chunks, nearest_cuts(c, threads)) << "threads " << threads;
+    }
+  }
+  use_measured_shares(false);
+  plan_thread_shares(s, 2);
+  std::vector<double> work(nchunk);
+  for (std::uint32_t c = 0; c < nchunk; ++c) {
+    const std::uint32_t i0 = c * pl.chunk, i1 = std::min(n, i0 + pl.chunk);
+    work[c] = (pl.begin[i1] - pl.begin[i0]) + (s.walls.begin[i1] - s.walls.begin[i0]) + (i1 - i0);
+  }
+  EXPECT_EQ(pl.thread_chunks, nearest_cuts(work, 2));
+  use_measured_shares(true);
+}
+
+// Which thread takes which chunks changes no bit: the crowd with cohesion, the rain and the
+// sink at two and three threads, the shares cut by costs made up at every rebuild (a different
+// chunk dear each time, so that the cuts wander over the chunks), against one thread, after
+// every step. The costs are the timings' only way into the run.
+TEST(MeasuredShares, AnyCutGivesTheSameBits) {
+  const Model m = cohesive_crowd_model();
+  omp_set_num_threads(1);
+  State ref = crowd(m);
+  const int steps = 900;
+  std::vector<BigVector<Vec3>> pos;
+  for (int k = 0; k < steps; ++k) {
+    step(m, ref, /*defer_kick=*/true);
+    pos.push_back(ref.p.pos);
+  }
+  finish_step(m, ref);
+  for (const int threads : {2, 3}) {
+    omp_set_num_threads(threads);
+    State s = crowd(m);
+    std::set<std::vector<std::uint32_t>> cuts;
+    std::int64_t planned = s.rebuilds;
+    for (int k = 0; k < steps; ++k) {
+      if (s.rebuilds != planned) {  // a plan was made: note its cuts, make up the next costs
+        planned = s.rebuilds;
+        cuts.insert(s.pairs.thread_chunks);
+      }
+      const auto nchunk = static_cast<std::size_t>(s.share_timing.chunk_busy.size());
+      std::vector<double> cost(nchunk, 1.0);
+      if (nchunk > 0)
+        cost[static_cast<std::size_t>(s.rebuilds) % nchunk] = 4.0 * static_cast<double>(nchunk);
+      s.share_timing.cost = cost;
+      s.share_timing.passes = 0;
+      step(m, s, /*defer_kick=*/true);
+      ASSERT_TRUE(same_bits(pos[static_cast<std::size_t>(k)], s.p.pos))
+          << "step " << k << " threads " << threads << " cuts " << s.pairs.thread_chunks[1] << " "
+          << s.pairs.thread_chunks[2] << " n " << s.p.size() << " chunk " << s.pairs.chunk;
+    }
+    finish_step(m, s);
+    expect_same_particles(ref.p, s.p);
+    EXPECT_EQ(ref.rebuilds, s.rebuilds);
+    EXPECT_GE(cuts.size(), 4u) << "threads " << threads;  // the cuts did wander
+    EXPECT_GT(s.pairs_in_first_pass, steps * 3 / 4);
+  }
   omp_set_num_threads(2);
 }
 
