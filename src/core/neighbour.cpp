@@ -136,30 +136,49 @@ void size_grid(const Model& m, double cell, std::size_t n, CellGrid& g) {
 }
 
 // Stable sort of 0..key.size()-1 by key (LSD radix, 11-bit digits): the order a stable counting
-// sort gives, in O(n) whatever the number of cells.
+// sort gives, in O(n) whatever the number of cells. Each thread counts and places one contiguous
+// part of the order, its places for a digit after those of the parts before it: the same order
+// for any thread count.
 void sort_by_key(const std::vector<std::uint32_t>& key, std::uint32_t key_max,
                  std::vector<std::uint32_t>& order, std::vector<std::uint32_t>& tmp) {
   const std::size_t n = key.size();
   order.resize(n);
   tmp.resize(n);
-  for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::uint32_t>(i);
   constexpr int k_bits = 11;
+  constexpr std::size_t k_digits = std::size_t{1} << k_bits;
   constexpr std::uint32_t k_mask = (1u << k_bits) - 1u;
-  std::vector<std::uint32_t> hist(std::size_t{1} << k_bits);
-  for (int shift = 0; shift < 32 && (key_max >> shift) != 0; shift += k_bits) {
-    std::fill(hist.begin(), hist.end(), 0u);
-    for (std::size_t i = 0; i < n; ++i) hist[(key[i] >> shift) & k_mask] += 1;
-    std::uint32_t sum = 0;
-    for (auto& h : hist) {
-      const std::uint32_t c = h;
-      h = sum;
-      sum += c;
+  const long nl = static_cast<long>(n);
+  const int threads = nl > 8 * k_parallel_min ? omp_get_max_threads() : 1;
+  std::vector<std::uint32_t> hist(k_digits * static_cast<std::size_t>(threads));
+#pragma omp parallel num_threads(threads) if (threads > 1)
+  {
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    const auto nt = static_cast<std::size_t>(omp_get_num_threads());
+    const std::size_t lo = n * t / nt, hi = n * (t + 1) / nt;
+    std::uint32_t* mine = hist.data() + k_digits * t;
+    for (std::size_t i = lo; i < hi; ++i) order[i] = static_cast<std::uint32_t>(i);
+    for (int shift = 0; shift < 32 && (key_max >> shift) != 0; shift += k_bits) {
+      std::fill(mine, mine + k_digits, 0u);
+      for (std::size_t k = lo; k < hi; ++k) mine[(key[order[k]] >> shift) & k_mask] += 1;
+#pragma omp barrier
+#pragma omp single
+      {
+        std::uint32_t sum = 0;
+        for (std::size_t d = 0; d < k_digits; ++d)
+          for (std::size_t u = 0; u < nt; ++u) {
+            const std::uint32_t c = hist[k_digits * u + d];
+            hist[k_digits * u + d] = sum;
+            sum += c;
+          }
+      }
+      for (std::size_t k = lo; k < hi; ++k) {
+        const std::uint32_t i = order[k];
+        tmp[mine[(key[i] >> shift) & k_mask]++] = i;
+      }
+#pragma omp barrier
+#pragma omp single
+      order.swap(tmp);
     }
-    for (std::size_t k = 0; k < n; ++k) {
-      const std::uint32_t i = order[k];
-      tmp[hist[(key[i] >> shift) & k_mask]++] = i;
-    }
-    order.swap(tmp);
   }
 }
 
@@ -442,14 +461,28 @@ void rebuild_neighbours(const Model& model, State& s) {
       v.resize(kept);
     }
   std::vector<std::uint32_t> cell_sorted(n);  // cell of each particle in the new order
-  for (std::size_t k = 0; k < n; ++k) {
-    const std::uint32_t c = cell_of[order[k]];
-    cell_sorted[k] = c;
-    if (k == 0 || c != cell_sorted[k - 1]) {
-      grid.first[c] = static_cast<std::uint32_t>(k);
-      grid.occupied.push_back(c);
+  {
+    // Each thread one contiguous part: the cells that begin in it (ascending, joined in order)
+    // and the ends of those that end in it.
+    const int threads = nl > 8 * k_parallel_min ? omp_get_max_threads() : 1;
+    std::vector<std::vector<std::uint32_t>> begun(static_cast<std::size_t>(threads));
+#pragma omp parallel num_threads(threads) if (threads > 1)
+    {
+      const auto t = static_cast<std::size_t>(omp_get_thread_num());
+      const auto nt = static_cast<std::size_t>(omp_get_num_threads());
+      const std::size_t lo = n * t / nt, hi = n * (t + 1) / nt;
+      for (std::size_t k = lo; k < hi; ++k) cell_sorted[k] = cell_of[order[k]];
+#pragma omp barrier
+      for (std::size_t k = lo; k < hi; ++k) {
+        const std::uint32_t c = cell_sorted[k];
+        if (k == 0 || c != cell_sorted[k - 1]) {
+          grid.first[c] = static_cast<std::uint32_t>(k);
+          begun[t].push_back(c);
+        }
+        if (k + 1 == n || cell_sorted[k + 1] != c) grid.last[c] = static_cast<std::uint32_t>(k + 1);
+      }
     }
-    grid.last[c] = static_cast<std::uint32_t>(k + 1);
+    for (const auto& v : begun) grid.occupied.insert(grid.occupied.end(), v.begin(), v.end());
   }
   p.permute(order);
   s.skin_half.resize(n);

@@ -727,6 +727,7 @@ bool pairs_and_first_pass(const Model& m, State& s) {
       wait_.resize(threads_.size());
       stamp_.resize(threads_.size());
       busy_.assign(threads_.size(), 0.0);
+      rest_.assign(threads_.size(), 0.0);
     }
     void begin(int t, int threads) override {
       const auto ut = static_cast<std::size_t>(t);
@@ -747,7 +748,14 @@ bool pairs_and_first_pass(const Model& m, State& s) {
       const auto ut = static_cast<std::size_t>(t);
       const std::uint32_t lo = std::max(first, wait_[ut].from);
       if (lo < last) threads_[ut]->range(lo, last);
-      lap(ut, first);  // the window's rows (since the last lap) and its particles' first pass
+      // The window's rows (since the last lap) and its particles' first pass, to its chunk.
+      const Clock::time_point now = Clock::now();
+      const double dt = std::chrono::duration<double>(now - stamp_[ut]).count();
+      stamp_[ut] = now;
+      busy_[ut] += dt;
+      std::vector<double>& chunks = timing_.chunk_busy;
+      if (!chunks.empty())
+        chunks[std::min<std::size_t>(first / s_.pairs.chunk, chunks.size() - 1)] += dt;
     }
     // After the pair phase: the particles that waited, and the ones past the listed rows
     // (inserted since the rebuild, which have none).
@@ -761,7 +769,9 @@ bool pairs_and_first_pass(const Model& m, State& s) {
       if (tail < wait_[ut].last) threads_[ut]->range(tail, wait_[ut].last);
       threads_[ut]->done();
       threads_[ut].reset();
-      lap(ut, wait_[ut].first);  // (the share's first chunk: its particles waited)
+      // (Not to the chunks: this part runs after every thread's rows, so the rows alone are
+      // what the shares must divide evenly.)
+      rest_[ut] = std::chrono::duration<double>(Clock::now() - stamp_[ut]).count();
     }
     // The pass's timings to State::share_timing (plan_thread_shares()).
     void book() {
@@ -769,26 +779,17 @@ bool pairs_and_first_pass(const Model& m, State& s) {
       st.passes += 1;
       const std::size_t nt = busy_.size();
       if (st.busy_total.size() != nt) st.busy_total.assign(nt, 0.0);
-      double slowest = 0.0;
+      double slowest = 0.0, slowest_rest = 0.0;  // each part ends when its slowest thread does
       for (std::size_t t = 0; t < nt; ++t) {
-        st.busy_total[t] += busy_[t];
+        st.busy_total[t] += busy_[t] + rest_[t];
         slowest = std::max(slowest, busy_[t]);
+        slowest_rest = std::max(slowest_rest, rest_[t]);
       }
-      st.slowest_total += slowest;
+      st.slowest_total += slowest + slowest_rest;
     }
 
    private:
     using Clock = std::chrono::steady_clock;
-    // Thread t's time since its last stamp, to its total and to the chunk of particle i.
-    void lap(std::size_t t, std::uint32_t i) {
-      const Clock::time_point now = Clock::now();
-      const double dt = std::chrono::duration<double>(now - stamp_[t]).count();
-      stamp_[t] = now;
-      busy_[t] += dt;
-      std::vector<double>& chunks = timing_.chunk_busy;
-      if (!chunks.empty())
-        chunks[std::min<std::size_t>(i / s_.pairs.chunk, chunks.size() - 1)] += dt;
-    }
     struct Wait {
       std::uint32_t first, from, last;
     };
@@ -798,7 +799,7 @@ bool pairs_and_first_pass(const Model& m, State& s) {
     std::vector<std::optional<FirstPassThread>> threads_;
     std::vector<Wait> wait_;
     std::vector<Clock::time_point> stamp_;
-    std::vector<double> busy_;
+    std::vector<double> busy_, rest_;  // s, each thread's rows and its part after them
   } hand(fp, s);
   pair_forces(m, s, PairKernel::block, nullptr, &hand);
   s.pairs_pending = false;

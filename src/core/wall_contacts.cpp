@@ -12,7 +12,23 @@ std::size_t mesh_of(const Model& m, std::uint32_t e) {
 }
 
 bool element_bounds(const Model& m, const State& s, std::uint32_t e, Vec3& lo, Vec3& hi) {
-  if (e < m.rect0()) return false;
+  if (e < m.rect0()) {
+    // A plane across an axis (a side guide): the part of the domain from it backwards, where
+    // its distance is below any reach (behind it the distance is negative).
+    const PlaneWall& w = m.planes[e];
+    for (int a = 0; a < 3; ++a) {
+      const int b = (a + 1) % 3, c = (a + 2) % 3;
+      if (std::fabs(w.normal[a]) != 1.0 || w.normal[b] != 0.0 || w.normal[c] != 0.0) continue;
+      lo = m.domain_min;
+      hi = m.domain_max;
+      if (w.normal[a] > 0.0)
+        hi[a] = std::max(lo[a], w.point[a]);
+      else
+        lo[a] = std::min(hi[a], w.point[a]);
+      return true;
+    }
+    return false;
+  }
   if (e < m.box0()) {
     const RectWall& w = m.rects[e - m.rect0()];
     const Vec3 v = cross(w.normal, w.u);

@@ -7,7 +7,9 @@
 
 namespace pdem {
 
-// Axis-aligned bounds of wall element e; false when it is unbounded (a plane).
+// Axis-aligned bounds of wall element e within which every particle of the domain (as a rebuild
+// keeps it) that it can reach lies, margins aside; false when there are none (a plane at a slant).
+// A plane across an axis: the slab of the domain behind it.
 bool element_bounds(const Model& m, const State& s, std::uint32_t e, Vec3& lo, Vec3& hi);
 
 // The hit of x on non-mesh wall element e (e < mesh_first(0)), with the material and friction

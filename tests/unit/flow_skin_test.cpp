@@ -11,6 +11,7 @@
 
 #include "core/neighbour.hpp"
 #include "core/step.hpp"
+#include "core/wall_contacts.hpp"
 #include "geometry/mesh.hpp"
 #include "support/scenario.hpp"
 
@@ -160,6 +161,72 @@ void expect_list_is_pairs_within_reach(double width_y) {
 TEST(FlowSkin, ListIsThePairsWithinReach) {
   expect_list_is_pairs_within_reach(0.12);
   expect_list_is_pairs_within_reach(0.03);
+}
+
+// Each particle's wall candidates are exactly the elements within reach, r_i + w_i + skin / 2
+// (its wall share after the rebuild), in ascending element order, whichever way the rebuild finds
+// them: planes across an axis through the cells of the slab behind them (a floor with particles
+// under it too, a guide facing down the y axis with particles behind it: behind a plane its
+// distance is negative, so all of them are candidates), a plane at a slant by testing every
+// particle, a rectangle and a roll through their boxes. Brute force over every particle and
+// element; within 1e-9 of the cut either way.
+TEST(FlowSkin, WallCandidatesAreTheElementsWithinReach) {
+  Model m = make_model({pellet_material(), steel_material()},
+                       Interaction{0.3, 0.5, 0.0, 0.0, 0.0, 0.0, 1.0});
+  m.domain_min = Vec3{0.0, 0.0, -0.06};
+  m.domain_max = Vec3{0.15, 0.12, 0.1};
+  m.periodic = {true, false, false};
+  m.dt = 2e-5;
+  m.skin = 6e-4;
+  m.skin_steps = 15.0;
+  m.skin_cap = 2.5e-3;
+  add_plane(m, {0, 0, 0}, {0, 0, 1}, 1);         // a floor, particles below it as well
+  add_plane(m, {0, 0.08, 0}, {0, -1, 0}, 1);     // a guide, facing down y
+  add_plane(m, {0, 0.02, 0}, {0, 0.6, 0.8}, 1);  // at a slant
+  RectWall plate;
+  plate.center = Vec3{0.07, 0.06, 0.05};
+  plate.normal = Vec3{0, 0, 1};
+  plate.u = Vec3{1, 0, 0};
+  plate.half_u = 0.03;
+  plate.half_v = 0.02;
+  plate.common = WallCommon{1, false};
+  m.rects.push_back(plate);
+  m.cylinders.push_back(
+      CylinderWall{Vec3{0.075, 0.06, 0.03}, Vec3{1, 0, 0}, 0.01, 0.075, 8.0, WallCommon{1, false}});
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  State s;
+  for (int k = 0; k < 3000; ++k) {
+    const double r = 0.0015 + 0.0035 * u(rng);
+    const Vec3 x{0.15 * u(rng), 0.12 * u(rng), -0.06 + 0.16 * u(rng)};
+    const Vec3 v{u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5};  // shares of every size
+    add_particle(m, s, ParticleInit{0, r, x, v * (k % 4 == 0 ? 6.0 : 0.4), {}, false, -1});
+  }
+  initialize(m, s);
+  rebuild_neighbours(m, s);
+  const Particles& p = s.p;
+  const WallList& wl = s.walls;
+  const std::uint32_t ne = m.wall_elements();
+  ASSERT_EQ(ne, 5u);
+  ASSERT_EQ(s.wall_half.size(), p.size());
+  std::vector<std::size_t> per_element(ne, 0);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const auto* b = wl.elem.data() + wl.begin[i];
+    const auto* e = wl.elem.data() + wl.begin[i + 1];
+    for (const auto* q = b; q + 1 < e; ++q) ASSERT_LT(*q, *(q + 1)) << "particle " << i;
+    for (std::uint32_t el = 0; el < ne; ++el) {
+      const double d = element_distance(m, s, el, p.pos[i]);
+      const double cut = p.radius[i] + s.wall_half[i] + 0.5 * m.skin;
+      const bool listed = std::binary_search(b, e, el);
+      if (d < cut - 1e-9) {
+        EXPECT_TRUE(listed) << "particle " << i << " element " << el << " within reach";
+        per_element[el] += 1;
+      } else if (d > cut + 1e-9) {
+        EXPECT_FALSE(listed) << "particle " << i << " element " << el << " out of reach";
+      }
+    }
+  }
+  for (std::uint32_t el = 0; el < ne; ++el) EXPECT_GT(per_element[el], 20u) << "element " << el;
 }
 
 TEST(FlowSkin, NoContactMissedAndFewerRebuilds) {
