@@ -137,8 +137,9 @@ struct OldLists {
 };
 
 // What the chunks of the per-particle phases cost (plan_thread_shares()): the seconds the
-// threads spent on each chunk's rows and particles in the fused pair passes (step.cpp,
-// pairs_and_first_pass()) since the last plan, and an exponential mean of the seconds per pass
+// threads spent on each chunk's rows, with the first pass of the particles handed as they
+// finish, in the fused pair passes (step.cpp, pairs_and_first_pass(); not the part after every
+// thread's rows) since the last plan, and an exponential mean of the seconds per pass
 // over the plans before; the next plan cuts the shares where that time, not the counted work,
 // comes out even.
 struct ShareTiming {
