@@ -9,12 +9,16 @@
 // microseconds per particle-step (and its ratio to the smallest N), the per-phase split of
 // step(), process CPU time over wall time (near the thread count when the run had its cores) and
 // a checksum of the final positions that must be the same for every thread count and repetition
-// (SPEC §7). See bench/RESULTS.md.
+// (SPEC §7). With --interleave every bed is built first and the N are timed in turn within each
+// of R rounds, so that a shared machine's slow minutes fall on every N alike; the cost against the
+// smallest N is then also given as the median over rounds of the ratio within a round. See
+// bench/RESULTS.md.
 //
 // Usage: bench_settled_bed [--n N[,N...]]... [--threads T[,T...]] [--steps M] [--reps R]
 //        [--warmup W] [--json FILE] [--settle-time S] [--settle-vrms V] [--layers L]
 //        [--skin-factor F] [--skin-steps S] [--skin-check C] [--settle-skin-factor F]
-//        [--dt-factor F] [--seed K] [--psd FILE] [--bed-cache DIR]
+//        [--dt-factor F] [--seed K] [--psd FILE] [--bed-cache DIR] [--interleave]
+//        [--round-psteps P]
 #include <omp.h>
 
 #include <algorithm>
@@ -60,7 +64,9 @@ struct Options {
   std::uint64_t seed = 20240601;
   std::string psd_file;  // empty: SPEC §4 table
   std::string json_file;
-  std::string bed_cache;  // empty: settle every time
+  std::string bed_cache;      // empty: settle every time
+  bool interleave = false;    // every bed built first, then the N taken in turn within each round
+  double round_psteps = 4e7;  // --interleave: particle-steps timed per N in each round
 };
 
 [[noreturn]] void usage_error(const std::string& msg) {
@@ -127,8 +133,21 @@ Options parse_args(int argc, char** argv) {
           "  --psd FILE         size curve CSV (default: SPEC §4 plant curve)\n"
           "  --json FILE        also write the results as JSON\n"
           "  --bed-cache DIR    keep each settled bed in DIR and start from it next time\n"
-          "                     (particles only: contact memory re-forms in the warm-up)\n");
+          "                     (particles only: contact memory re-forms in the warm-up)\n"
+          "  --interleave       build every bed first, then time them in rounds: each round\n"
+          "                     takes every N and thread count once, in an order rotated\n"
+          "                     from round to round, so that a slow minute of a shared\n"
+          "                     machine falls on all of them; reports the fastest round and\n"
+          "                     the median over rounds of each N's cost against the\n"
+          "                     smallest N's in the same round (R rounds)\n"
+          "  --round-psteps P   with --interleave: at least P particle-steps timed per N and\n"
+          "                     thread count in a round, as repetitions of M steps from the\n"
+          "                     settled bed (default 4e7: one repetition of 100 steps at 4e5)\n");
       std::exit(0);
+    }
+    if (a == "--interleave") {
+      o.interleave = true;
+      continue;
     }
     if (i + 1 >= argc) usage_error(a + " needs a value (or unknown flag)");
     const std::string v = argv[++i];
@@ -170,6 +189,8 @@ Options parse_args(int argc, char** argv) {
       o.json_file = v;
     } else if (a == "--bed-cache") {
       o.bed_cache = v;
+    } else if (a == "--round-psteps") {
+      o.round_psteps = parse_positive(a, v);
     } else {
       usage_error("unknown flag " + a);
     }
@@ -478,6 +499,12 @@ struct Run {
   double bytes_per_particle = 0.0;  // engine_bytes / n after the timed steps
   bool repeatable = true;           // every repetition ended bit-identical
   std::vector<double> rep_walls;    // s, every repetition
+  // --interleave: us per particle-step in every round, its median, and the median over rounds of
+  // the ratio to the smallest N's cost in the same round (same thread count).
+  std::vector<double> round_us;
+  double median_us = 0.0;
+  double median_ratio = 0.0;
+  int subreps = 1;  // repetitions of `steps` steps that made one round's figure
 };
 
 std::uint64_t position_checksum(const pdem::State& s) {
@@ -581,6 +608,85 @@ std::vector<Run> time_runs(const Bed& bed, const Options& o) {
   return best;
 }
 
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t h = v.size() / 2;
+  return v.size() % 2 == 1 ? v[h] : 0.5 * (v[h - 1] + v[h]);
+}
+
+// --interleave: R rounds, each timing every bed at every thread count once. A round's figure for
+// one N is the wall time over the particle-steps of enough repetitions of M steps (each from the
+// settled bed, as time_once) to reach `round_psteps`, so that a small N is timed about as long as
+// a large one and a slow minute weighs on both alike. The order of the beds is rotated by one
+// each round and reversed every other round, so no N always follows the largest (whose run
+// leaves the caches cold) or always comes first. Returns one Run per N and thread count, N-major
+// as time_runs' results are pushed: the fastest round's, with every round's cost, their median
+// and the median of the per-round ratio to the smallest N.
+std::vector<Run> time_interleaved(const std::vector<Bed>& beds, const Options& o) {
+  const std::size_t nb = beds.size(), nt = o.threads.size();
+  std::vector<Run> best(nb * nt);
+  std::vector<bool> seen(nb * nt, false);
+  std::vector<std::uint64_t> checksum(nb * nt, 0);  // every repetition must end in these bits
+  std::vector<bool> repeatable(nb * nt, true);
+  std::vector<std::vector<double>> us(nb * nt);
+  std::size_t smallest = 0;
+  for (std::size_t b = 0; b < nb; ++b)
+    if (beds[b].state.p.size() < beds[smallest].state.p.size()) smallest = b;
+  for (int k = 0; k < o.reps; ++k) {
+    std::vector<std::size_t> order(nb);
+    for (std::size_t b = 0; b < nb; ++b) order[b] = (b + static_cast<std::size_t>(k)) % nb;
+    if (k % 2 == 1) std::reverse(order.begin(), order.end());
+    for (const std::size_t b : order) {
+      const double psteps_one =
+          static_cast<double>(beds[b].state.p.size()) * static_cast<double>(o.steps);
+      const int subreps = std::max(1, static_cast<int>(std::ceil(o.round_psteps / psteps_one)));
+      for (std::size_t t = 0; t < nt; ++t) {
+        const std::size_t slot = b * nt + t;
+        double wall = 0.0, cpu = 0.0;
+        Run last;
+        for (int s = 0; s < subreps; ++s) {
+          last = time_once(beds[b], o.threads[t], o);
+          wall += last.wall_s;
+          cpu += last.cpu_s;
+          if (!seen[slot] && s == 0) checksum[slot] = last.checksum;
+          if (last.checksum != checksum[slot]) repeatable[slot] = false;
+        }
+        const double sample = 1e6 * wall / (psteps_one * subreps);
+        std::fprintf(stderr,
+                     "    round %d, N=%zu, %d thread(s): %d x %ld steps, %.4f us/particle-step, "
+                     "cpu/wall %.2f, load average %s\n",
+                     k + 1, beds[b].state.p.size(), o.threads[t], subreps, o.steps, sample,
+                     cpu / wall, load_average().c_str());
+        us[slot].push_back(sample);
+        if (!seen[slot] || sample < best[slot].us_per_particle_step) {
+          best[slot] = last;
+          best[slot].wall_s = wall / subreps;  // per repetition, as time_runs reports
+          best[slot].cpu_s = cpu / subreps;
+          best[slot].us_per_particle_step = sample;
+          best[slot].particle_steps_per_s = 1e6 / sample;
+        }
+        best[slot].subreps = subreps;
+        seen[slot] = true;
+      }
+    }
+  }
+  for (std::size_t b = 0; b < nb; ++b)
+    for (std::size_t t = 0; t < nt; ++t) {
+      Run& r = best[b * nt + t];
+      r.repeatable = repeatable[b * nt + t];
+      r.round_us = us[b * nt + t];
+      r.median_us = median(r.round_us);
+      std::vector<double> ratios;
+      const std::vector<double>& base = us[smallest * nt + t];
+      for (std::size_t k = 0; k < r.round_us.size(); ++k) ratios.push_back(r.round_us[k] / base[k]);
+      r.median_ratio = median(ratios);
+      for (double u : r.round_us)
+        r.rep_walls.push_back(1e-6 * u * static_cast<double>(r.n) * static_cast<double>(o.steps));
+    }
+  return best;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -608,30 +714,10 @@ int main(int argc, char** argv) {
   std::vector<Run> runs;
   nlohmann::json jbeds = nlohmann::json::array();
   bool deterministic = true;
-  for (long n : o.n) {
-    std::fprintf(stderr, "N=%ld: building and settling on %d threads\n", n, max_threads);
-    omp_set_num_threads(max_threads);
-    const Bed bed = build_and_settle(n, o, psd);
-    const pdem::Model& m = bed.model;
-    std::printf(
-        "\nN=%ld  box %.3f m square, bed %.3f m deep, mean d %.2f mm, dt %.3g s, skin %.3g mm\n"
-        "  settled: %.3f s simulated in %.1f s wall, v_rms %.2e m/s, %lld rebuilds, %zu lost\n",
-        n, bed.box.side, bed.bed_height, bed.mean_d_mm, m.dt, 1e3 * m.skin, bed.settle_sim_s,
-        bed.settle_wall_s, bed.vrms, static_cast<long long>(bed.settle_rebuilds),
-        static_cast<std::size_t>(bed.state.balance.lost));
-    jbeds.push_back({{"n", n},
-                     {"box_side_m", bed.box.side},
-                     {"bed_height_m", bed.bed_height},
-                     {"mean_diameter_mm", bed.mean_d_mm},
-                     {"dt_s", m.dt},
-                     {"skin_m", m.skin},
-                     {"settle_simulated_s", bed.settle_sim_s},
-                     {"settle_wall_s", bed.settle_wall_s},
-                     {"settle_vrms_m_s", bed.vrms},
-                     {"lost", bed.state.balance.lost}});
+  // One N's runs (one per thread count): printed, checked against the first thread count's bits,
+  // kept for the summary.
+  auto report = [&](const std::vector<Run>& timed) {
     std::uint64_t first_checksum = 0;
-    std::fprintf(stderr, "N=%ld: timing %d x %ld steps per thread count\n", n, o.reps, o.steps);
-    const std::vector<Run> timed = time_runs(bed, o);
     for (std::size_t t = 0; t < timed.size(); ++t) {
       const Run& r = timed[t];
       if (t == 0) first_checksum = r.checksum;
@@ -657,12 +743,60 @@ int main(int argc, char** argv) {
       std::printf("\n");
       std::fflush(stdout);
       runs.push_back(r);
+      if (r.median_us > 0.0) {
+        std::printf("    rounds (us/particle-step):");
+        for (double u : r.round_us) std::printf(" %.4f", u);
+        std::printf(
+            "; median %.4f, median ratio to the smallest N in the same round %.3f (%d x "
+            "%ld steps a round)\n",
+            r.median_us, r.median_ratio, r.subreps, r.steps);
+      }
+      std::fflush(stdout);
+    }
+  };
+  std::vector<Bed> beds;  // --interleave: every bed, timed after the last is built
+  for (long n : o.n) {
+    std::fprintf(stderr, "N=%ld: building and settling on %d threads\n", n, max_threads);
+    omp_set_num_threads(max_threads);
+    Bed bed = build_and_settle(n, o, psd);
+    const pdem::Model& m = bed.model;
+    std::printf(
+        "\nN=%ld  box %.3f m square, bed %.3f m deep, mean d %.2f mm, dt %.3g s, skin %.3g mm\n"
+        "  settled: %.3f s simulated in %.1f s wall, v_rms %.2e m/s, %lld rebuilds, %zu lost\n",
+        n, bed.box.side, bed.bed_height, bed.mean_d_mm, m.dt, 1e3 * m.skin, bed.settle_sim_s,
+        bed.settle_wall_s, bed.vrms, static_cast<long long>(bed.settle_rebuilds),
+        static_cast<std::size_t>(bed.state.balance.lost));
+    jbeds.push_back({{"n", n},
+                     {"box_side_m", bed.box.side},
+                     {"bed_height_m", bed.bed_height},
+                     {"mean_diameter_mm", bed.mean_d_mm},
+                     {"dt_s", m.dt},
+                     {"skin_m", m.skin},
+                     {"settle_simulated_s", bed.settle_sim_s},
+                     {"settle_wall_s", bed.settle_wall_s},
+                     {"settle_vrms_m_s", bed.vrms},
+                     {"lost", bed.state.balance.lost}});
+    if (o.interleave) {
+      beds.push_back(std::move(bed));
+      continue;
+    }
+    std::fprintf(stderr, "N=%ld: timing %d x %ld steps per thread count\n", n, o.reps, o.steps);
+    report(time_runs(bed, o));
+  }
+  if (o.interleave) {
+    std::fprintf(stderr, "timing %zu beds in %d interleaved rounds\n", beds.size(), o.reps);
+    const std::vector<Run> timed = time_interleaved(beds, o);
+    for (std::size_t b = 0; b < beds.size(); ++b) {
+      const auto first = timed.begin() + static_cast<std::ptrdiff_t>(b * o.threads.size());
+      std::printf("\nN=%zu, fastest of %d interleaved rounds:\n", beds[b].state.p.size(), o.reps);
+      report(std::vector<Run>(first, first + static_cast<std::ptrdiff_t>(o.threads.size())));
     }
   }
 
   // Summary: throughput table and the cost-per-step scan against the smallest N.
-  std::printf("\n%8s %7s %10s %16s %9s %8s %8s %9s %8s\n", "N", "threads", "steps/s",
-              "particle-steps/s", "us/p-step", "vs Nmin", "speedup", "cpu/wall", "rebuilds");
+  std::printf("\n%8s %7s %10s %16s %9s %8s %8s %9s %8s%s\n", "N", "threads", "steps/s",
+              "particle-steps/s", "us/p-step", "vs Nmin", "speedup", "cpu/wall", "rebuilds",
+              o.interleave ? "  median us  median vs Nmin" : "");
   for (const Run& r : runs) {
     const Run* base_n = nullptr;  // smallest N, same threads
     const Run* base_t = nullptr;  // same N, first thread count
@@ -670,16 +804,21 @@ int main(int argc, char** argv) {
       if (q.threads == r.threads && (!base_n || q.n < base_n->n)) base_n = &q;
       if (q.n == r.n && !base_t) base_t = &q;
     }
-    std::printf("%8ld %7d %10.2f %16.4g %9.3f %8.2f %8.2f %9.2f %8lld\n", r.n, r.threads,
+    std::printf("%8ld %7d %10.2f %16.4g %9.3f %8.2f %8.2f %9.2f %8lld", r.n, r.threads,
                 static_cast<double>(r.steps) / r.wall_s, r.particle_steps_per_s,
                 r.us_per_particle_step, r.us_per_particle_step / base_n->us_per_particle_step,
                 base_t->wall_s / r.wall_s, r.cpu_s / r.wall_s, r.rebuilds);
+    if (o.interleave) std::printf("  %9.4f  %14.3f", r.median_us, r.median_ratio);
+    std::printf("\n");
   }
   std::printf(
       "(vs Nmin: us per particle-step relative to the smallest N at the same thread count, 1.00 "
       "= linear cost; speedup: wall time relative to the first thread count; cpu/wall: process "
       "CPU time over wall time, below the thread count when other load took the cores; "
-      "rebuilds: neighbour-list rebuilds in the timed steps)\n");
+      "rebuilds: neighbour-list rebuilds in the timed steps%s)\n",
+      o.interleave ? "; median vs Nmin: the median over rounds of the ratio to the smallest N's "
+                     "cost in the same round, the figure least moved by the machine's drift"
+                   : "");
   std::printf("positions bit-identical across thread counts and repetitions: %s\n",
               deterministic ? "yes" : "NO");
   std::printf("load average at start %s, at end %s\n", load_start.c_str(), load_average().c_str());
@@ -698,6 +837,8 @@ int main(int argc, char** argv) {
     j["fused_pairs"] = o.fused_pairs;
     j["settle_skin_factor"] = o.settle_skin_factor;
     j["layers"] = o.layers;
+    j["interleave"] = o.interleave;
+    j["round_particle_steps"] = o.round_psteps;
     j["load_average_start"] = load_start;
     j["load_average_end"] = load_average();
     j["beds"] = jbeds;
@@ -719,6 +860,10 @@ int main(int argc, char** argv) {
                     {"bytes_per_particle", r.bytes_per_particle},
                     {"phase_seconds", ph},
                     {"rep_wall_s", r.rep_walls},
+                    {"round_us_per_particle_step", r.round_us},
+                    {"median_us_per_particle_step", r.median_us},
+                    {"median_ratio_to_smallest_n", r.median_ratio},
+                    {"repetitions_per_round", r.subreps},
                     {"repeatable", r.repeatable},
                     {"checksum", r.checksum}});
     }

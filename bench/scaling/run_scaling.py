@@ -3,8 +3,10 @@
 
 Two scans:
   bed     bench_settled_bed over N (default 1e4 .. 4e5): a settled bed of the plant distribution in
-          a steel box, the same depth for every N, JKR + constant-torque rolling; best of R
-          repetitions; also the engine's bytes per particle.
+          a steel box, the same depth for every N, JKR + constant-torque rolling; R rounds,
+          each timing every N once in a rotated order (the fastest round, and the median over
+          rounds of each N's cost against the smallest N's in the same round); also the engine's
+          bytes per particle.
   screen  the base screen as one periodic slice (cases/base_slice300.toml, the width set here)
           filling from empty: performance.csv gives the wall time of every 0.5 s bin with its mean
           particle count, so one run scans N from a few hundred to its final count.
@@ -39,19 +41,25 @@ def bed_scan(args, work):
            "--json", out_json]
     if args.bed_cache:
         cmd += ["--bed-cache", args.bed_cache]
+    if not args.bed_sequential:
+        cmd += ["--interleave", "--round-psteps", str(args.bed_round_psteps)]
     log("bed: " + " ".join(cmd))
     with open(os.path.join(work, "bed.log"), "w") as f:
         subprocess.run(cmd, check=True, stdout=f, stderr=subprocess.STDOUT)
     runs = json.load(open(out_json))["runs"]
     base = {}
-    rows = ["| N | threads | particle-steps/s | µs / particle-step | vs smallest N | "
+    inter = not args.bed_sequential
+    rows = ["| N | threads | particle-steps/s | µs / particle-step | vs smallest N | " +
+            ("median µs | median vs smallest N, same round | " if inter else "") +
             "bytes / particle | list entries / particle | cpu/wall |",
-            "|---:|---:|---:|---:|---:|---:|---:|---:|"]
+            "|---:|---:|---:|---:|---:|" + ("---:|---:|" if inter else "") + "---:|---:|---:|"]
     for r in runs:
         t = r["threads"]
         base.setdefault(t, r["us_per_particle_step"])
         rows.append(f"| {r['n']} | {t} | {r['particle_steps_per_s']:.3g} | "
-                    f"{r['us_per_particle_step']:.3f} | {r['us_per_particle_step'] / base[t]:.2f} | "
+                    f"{r['us_per_particle_step']:.3f} | {r['us_per_particle_step'] / base[t]:.2f} | " +
+                    (f"{r['median_us_per_particle_step']:.3f} | "
+                     f"{r['median_ratio_to_smallest_n']:.2f} | " if inter else "") +
                     f"{r.get('bytes_per_particle', 0):.0f} | {r['pairs_per_particle']:.2f} | "
                     f"{r['cpu_s'] / r['wall_s']:.2f} |")
     return "\n".join(rows)
@@ -94,14 +102,24 @@ def main():
     ap.add_argument("--scans", default="bed,screen")
     ap.add_argument("--bed-n", default="10000,20000,50000,100000,200000,400000")
     ap.add_argument("--bed-steps", type=int, default=100)
-    ap.add_argument("--bed-reps", type=int, default=3)
+    ap.add_argument("--bed-reps", type=int, default=None,
+                    help="rounds (default 7), or with --bed-sequential repetitions per N "
+                         "(default 3)")
     ap.add_argument("--bed-settle", type=float, default=0.3, help="s of settling per N")
     ap.add_argument("--bed-cache", default=None,
                     help="folder for the settled beds (bench_settled_bed --bed-cache): a rerun "
                          "starts from them instead of settling again")
+    ap.add_argument("--bed-sequential", action="store_true",
+                    help="time each N in turn (best of R) instead of in interleaved rounds "
+                         "(bench_settled_bed --interleave, the default: R rounds each taking "
+                         "every N once, so that the machine's drift falls on all N alike)")
+    ap.add_argument("--bed-round-psteps", type=float, default=4e7,
+                    help="with interleaved rounds, particle-steps timed per N in a round")
     ap.add_argument("--screen-width", type=float, default=0.9, help="m, slice width")
     ap.add_argument("--screen-time", type=float, default=8.0, help="s simulated from empty")
     args = ap.parse_args()
+    if args.bed_reps is None:
+        args.bed_reps = 3 if args.bed_sequential else 7
     args.pelletdem = args.pelletdem or os.path.join(args.build, "pelletdem")
     os.makedirs(args.work, exist_ok=True)
     t0 = time.time()
