@@ -20,6 +20,7 @@
 //        [--dt-factor F] [--seed K] [--psd FILE] [--bed-cache DIR] [--interleave]
 //        [--round-psteps P]
 #include <omp.h>
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <chrono>
@@ -498,6 +499,7 @@ struct Run {
   std::uint64_t checksum = 0;
   double bytes_per_particle = 0.0;  // engine_bytes / n after the timed steps
   bool repeatable = true;           // every repetition ended bit-identical
+  long minor_faults = 0;            // page faults in the timed steps
   std::vector<double> rep_walls;    // s, every repetition
   // --interleave: us per particle-step in every round, its median, and the median over rounds of
   // the ratio to the smallest N's cost in the same round (same thread count).
@@ -542,6 +544,14 @@ std::string load_average() {
   return in ? a + " " + b + " " + c : "n/a";
 }
 
+// Minor page faults of the process so far: a timed step that faults allocates (or first touches)
+// memory, a cost that grows with N and that a steady run would not pay again.
+long minor_faults() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_minflt;
+}
+
 double process_cpu_seconds() {
   timespec ts{};
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
@@ -555,6 +565,7 @@ Run time_once(const Bed& bed, int threads, const Options& o) {
   for (long k = 0; k < o.warmup; ++k) pdem::step(bed.model, s);
   s.phase_seconds.fill(0.0);
   const std::int64_t rebuilds0 = s.rebuilds;
+  const long faults0 = minor_faults();
   const double cpu0 = process_cpu_seconds();
   const auto t0 = std::chrono::steady_clock::now();
   // As a run steps (io/runner.cpp): each second half-kick joined to the next step's first pass.
@@ -562,12 +573,14 @@ Run time_once(const Bed& bed, int threads, const Options& o) {
   pdem::finish_step(bed.model, s);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double cpu = process_cpu_seconds() - cpu0;
+  const long faults = minor_faults() - faults0;
   Run r;
   r.n = static_cast<long>(s.p.size());
   r.threads = threads;
   r.steps = o.steps;
   r.wall_s = wall;
   r.cpu_s = cpu;
+  r.minor_faults = faults;
   const double psteps = static_cast<double>(r.n) * static_cast<double>(o.steps);
   r.particle_steps_per_s = psteps / wall;
   r.us_per_particle_step = 1e6 * wall / psteps;
@@ -733,8 +746,10 @@ int main(int argc, char** argv) {
       for (double w : r.rep_walls) std::printf(" %.3f", w);
       std::printf("; best has cpu/wall %.2f%s; load average %s\n", r.cpu_s / r.wall_s,
                   r.repeatable ? "" : " (NOT bit-identical)", load_average().c_str());
-      std::printf("    memory: %.0f bytes per particle in the engine's arrays, %.2f list entries\n",
-                  r.bytes_per_particle, r.pairs_per_particle);
+      std::printf(
+          "    memory: %.0f bytes per particle in the engine's arrays, %.2f list entries, %ld page "
+          "faults in the timed steps\n",
+          r.bytes_per_particle, r.pairs_per_particle, r.minor_faults);
       std::printf("    phases:");
       double total = 0.0;
       for (double v : r.phase_s) total += v;
@@ -858,6 +873,7 @@ int main(int argc, char** argv) {
                     {"pairs_per_particle", r.pairs_per_particle},
                     {"contacts_per_particle", r.contacts_per_particle},
                     {"bytes_per_particle", r.bytes_per_particle},
+                    {"minor_page_faults", r.minor_faults},
                     {"phase_seconds", ph},
                     {"rep_wall_s", r.rep_walls},
                     {"round_us_per_particle_step", r.round_us},
