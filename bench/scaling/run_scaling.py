@@ -10,6 +10,11 @@ Two scans:
   screen  the base screen as one periodic slice (cases/base_slice300.toml, the width set here)
           filling from empty: performance.csv gives the wall time of every 0.5 s bin with its mean
           particle count, so one run scans N from a few hundred to its final count.
+  widths  (not in the default scans) the base screen as periodic slices of several widths, each
+          filling from empty for the same time: in each 1 s window every slice carries the
+          same flow and N in proportion to its width, so the cost per particle-step against
+          the narrowest slice's in the same window is the screen's cost against N (the full
+          1.8 m case costs as the 1.8 m slice: bench/RESULTS.md, session 15).
 
     python3 bench/scaling/run_scaling.py                      # both scans, defaults below
     python3 bench/scaling/run_scaling.py --bed-n 10000,40000 --screen-width 0.3 --screen-time 4
@@ -93,6 +98,65 @@ def screen_scan(args, work):
     return "\n".join(rows)
 
 
+def widths_scan(args, work):
+    """The base screen as periodic slices of several widths, each filling from empty for the
+    same time: at a given time every slice holds the same flow (the feed is scaled by width), so
+    N grows with the width alone and the cost per particle-step of one window against the
+    narrowest slice's in the same window is the cost against N on a screen."""
+    exe = args.pelletdem
+    widths = [float(w) for w in args.widths.split(",")]
+    rows = ["| threads | window (s) | " + " | ".join(f"{w:g} m: particles, µs" for w in widths) +
+            " | " + " | ".join(f"{w:g} m / {widths[0]:g} m" for w in widths[1:]) + " |",
+            "|---:|---:|" + "---:|" * (2 * len(widths) - 1)]
+    summary = []
+    for t in [int(x) for x in args.threads.split(",")]:
+        ratios = {w: [] for w in widths[1:]}
+        for rep in range(args.widths_reps):
+            order = widths[rep % len(widths):] + widths[:rep % len(widths)]
+            tabs = {}
+            for w in order:
+                out = os.path.join(work, f"widths_w{w:g}_t{t}_r{rep + 1}")
+                cmd = [exe, "run", os.path.join(ROOT, "cases", "base_slice300.toml"), "--out", out,
+                       "-q", "--threads", str(t), "--set", f"screen.slice_width={w}",
+                       "--set", f"simulation.duration={args.widths_time}",
+                       "--set", "output.vtk_interval=0", "--set", "output.streams_interval=0.5"]
+                log("widths: " + " ".join(cmd))
+                with open(out + ".log", "w") as f:
+                    subprocess.run(cmd, check=True, stdout=f, stderr=subprocess.STDOUT)
+                tabs[w] = list(csv.DictReader(open(os.path.join(out, "performance.csv"))))
+            nrow = min(len(v) for v in tabs.values())
+            for k in range(0, nrow - 2, 2):  # 1 s windows of two 0.5 s rows
+                cells, cost = [], {}
+                for w in widths:
+                    a, b = tabs[w][k], tabs[w][k + 2]
+                    steps = int(b["steps"]) - int(a["steps"])
+                    ps = float(b["particle_steps"]) - float(a["particle_steps"])
+                    wall = float(b["wall_s"]) - float(a["wall_s"])
+                    if steps <= 0 or ps <= 0 or wall <= 0:
+                        break
+                    cost[w] = 1e6 * wall / ps
+                    cells.append(f"{ps / steps:.0f}, {cost[w]:.4f}")
+                if len(cost) < len(widths):
+                    continue
+                # Windows where the narrowest slice holds few particles measure the per-step
+                # overheads, not the cost per particle: left out of the summary.
+                n0 = (float(tabs[widths[0]][k + 2]["particles"]) + float(tabs[widths[0]][k]["particles"])) / 2
+                for w in widths[1:]:
+                    if n0 >= args.widths_min_n:
+                        ratios[w].append(cost[w] / cost[widths[0]])
+                rows.append(f"| {t} | {float(tabs[widths[0]][k]['time_s']):.0f}–"
+                            f"{float(tabs[widths[0]][k + 2]['time_s']):.0f} | " + " | ".join(cells) +
+                            " | " + " | ".join(f"{cost[w] / cost[widths[0]]:.2f}" for w in widths[1:]) +
+                            " |")
+        for w in widths[1:]:
+            r = sorted(ratios[w])
+            if r:
+                summary.append(f"{t} thread(s), {w:g} m against {widths[0]:g} m: median "
+                               f"{r[len(r) // 2] if len(r) % 2 else (r[len(r) // 2 - 1] + r[len(r) // 2]) / 2:.2f}"
+                               f" over {len(r)} windows (range {r[0]:.2f}–{r[-1]:.2f})")
+    return "\n".join(rows) + "\n\n" + "\n".join(f"- {x}" for x in summary)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--build", default=os.path.join(ROOT, "build", "release"))
@@ -115,6 +179,15 @@ def main():
                          "every N once, so that the machine's drift falls on all N alike)")
     ap.add_argument("--bed-round-psteps", type=float, default=4e7,
                     help="with interleaved rounds, particle-steps timed per N in a round")
+    ap.add_argument("--widths", default="0.3,0.6,1.2,1.8",
+                    help="widths scan: slice widths, m (the first is the reference)")
+    ap.add_argument("--widths-time", type=float, default=6.0,
+                    help="widths scan: s simulated from empty")
+    ap.add_argument("--widths-reps", type=int, default=1,
+                    help="widths scan: repetitions, the order of the widths rotated each time")
+    ap.add_argument("--widths-min-n", type=float, default=4000,
+                    help="widths scan: windows where the narrowest slice holds fewer particles "
+                         "are shown but left out of the median")
     ap.add_argument("--screen-width", type=float, default=0.9, help="m, slice width")
     ap.add_argument("--screen-time", type=float, default=8.0, help="s simulated from empty")
     args = ap.parse_args()
@@ -134,6 +207,10 @@ def main():
     if "screen" in scans:
         parts.append(f"### Screen slice {args.screen_width:g} m wide, filling from empty\n\n" +
                      screen_scan(args, work=args.work))
+    if "widths" in scans:
+        parts.append(f"### Screen slices {args.widths} m wide, {args.widths_time:g} s from "
+                     "empty, cost per particle-step in 1 s windows\n\n" +
+                     widths_scan(args, work=args.work))
     parts.append(f"load average {os.getloadavg()[0]:.2f} at end; {time.time() - t0:.0f} s in all")
     text = "\n\n".join(parts) + "\n"
     open(os.path.join(args.work, "scaling.md"), "w").write(text)
