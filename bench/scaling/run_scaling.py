@@ -62,7 +62,8 @@ def bed_scan(args, work):
         t = r["threads"]
         base.setdefault(t, r["us_per_particle_step"])
         rows.append(f"| {r['n']} | {t} | {r['particle_steps_per_s']:.3g} | "
-                    f"{r['us_per_particle_step']:.3f} | {r['us_per_particle_step'] / base[t]:.2f} | " +
+                    f"{r['us_per_particle_step']:.3f} | "
+                    f"{r['us_per_particle_step'] / base[t]:.2f} | " +
                     (f"{r['median_us_per_particle_step']:.3f} | "
                      f"{r['median_ratio_to_smallest_n']:.2f} | " if inter else "") +
                     f"{r.get('bytes_per_particle', 0):.0f} | {r['pairs_per_particle']:.2f} | "
@@ -140,20 +141,21 @@ def widths_scan(args, work):
                     continue
                 # Windows where the narrowest slice holds few particles measure the per-step
                 # overheads, not the cost per particle: left out of the summary.
-                n0 = (float(tabs[widths[0]][k + 2]["particles"]) + float(tabs[widths[0]][k]["particles"])) / 2
+                ref = tabs[widths[0]]
+                n0 = (float(ref[k]["particles"]) + float(ref[k + 2]["particles"])) / 2
                 for w in widths[1:]:
                     if n0 >= args.widths_min_n:
                         ratios[w].append(cost[w] / cost[widths[0]])
-                rows.append(f"| {t} | {float(tabs[widths[0]][k]['time_s']):.0f}–"
-                            f"{float(tabs[widths[0]][k + 2]['time_s']):.0f} | " + " | ".join(cells) +
-                            " | " + " | ".join(f"{cost[w] / cost[widths[0]]:.2f}" for w in widths[1:]) +
-                            " |")
+                window = f"{float(ref[k]['time_s']):.0f}–{float(ref[k + 2]['time_s']):.0f}"
+                rel = " | ".join(f"{cost[w] / cost[widths[0]]:.2f}" for w in widths[1:])
+                rows.append(f"| {t} | {window} | " + " | ".join(cells) + f" | {rel} |")
         for w in widths[1:]:
             r = sorted(ratios[w])
             if r:
-                summary.append(f"{t} thread(s), {w:g} m against {widths[0]:g} m: median "
-                               f"{r[len(r) // 2] if len(r) % 2 else (r[len(r) // 2 - 1] + r[len(r) // 2]) / 2:.2f}"
-                               f" over {len(r)} windows (range {r[0]:.2f}–{r[-1]:.2f})")
+                h = len(r) // 2
+                med = r[h] if len(r) % 2 else (r[h - 1] + r[h]) / 2
+                summary.append(f"{t} thread(s), {w:g} m against {widths[0]:g} m: median {med:.2f} "
+                               f"over {len(r)} windows (range {r[0]:.2f}–{r[-1]:.2f})")
     return "\n".join(rows) + "\n\n" + "\n".join(f"- {x}" for x in summary)
 
 
