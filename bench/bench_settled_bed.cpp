@@ -639,10 +639,9 @@ double median(std::vector<double> v) {
 std::vector<Run> time_interleaved(const std::vector<Bed>& beds, const Options& o) {
   const std::size_t nb = beds.size(), nt = o.threads.size();
   std::vector<Run> best(nb * nt);
-  std::vector<bool> seen(nb * nt, false);
   std::vector<std::uint64_t> checksum(nb * nt, 0);  // every repetition must end in these bits
   std::vector<bool> repeatable(nb * nt, true);
-  std::vector<std::vector<double>> us(nb * nt);
+  std::vector<std::vector<double>> us(nb * nt);  // every round's cost; empty before the first
   std::size_t smallest = 0;
   for (std::size_t b = 0; b < nb; ++b)
     if (beds[b].state.p.size() < beds[smallest].state.p.size()) smallest = b;
@@ -656,13 +655,14 @@ std::vector<Run> time_interleaved(const std::vector<Bed>& beds, const Options& o
       const int subreps = std::max(1, static_cast<int>(std::ceil(o.round_psteps / psteps_one)));
       for (std::size_t t = 0; t < nt; ++t) {
         const std::size_t slot = b * nt + t;
+        const bool first_round = us[slot].empty();
         double wall = 0.0, cpu = 0.0;
         Run last;
         for (int s = 0; s < subreps; ++s) {
           last = time_once(beds[b], o.threads[t], o);
           wall += last.wall_s;
           cpu += last.cpu_s;
-          if (!seen[slot] && s == 0) checksum[slot] = last.checksum;
+          if (first_round && s == 0) checksum[slot] = last.checksum;
           if (last.checksum != checksum[slot]) repeatable[slot] = false;
         }
         const double sample = 1e6 * wall / (psteps_one * subreps);
@@ -671,8 +671,7 @@ std::vector<Run> time_interleaved(const std::vector<Bed>& beds, const Options& o
                      "cpu/wall %.2f, load average %s\n",
                      k + 1, beds[b].state.p.size(), o.threads[t], subreps, o.steps, sample,
                      cpu / wall, load_average().c_str());
-        us[slot].push_back(sample);
-        if (!seen[slot] || sample < best[slot].us_per_particle_step) {
+        if (first_round || sample < best[slot].us_per_particle_step) {
           best[slot] = last;
           best[slot].wall_s = wall / subreps;  // per repetition, as time_runs reports
           best[slot].cpu_s = cpu / subreps;
@@ -680,7 +679,7 @@ std::vector<Run> time_interleaved(const std::vector<Bed>& beds, const Options& o
           best[slot].particle_steps_per_s = 1e6 / sample;
         }
         best[slot].subreps = subreps;
-        seen[slot] = true;
+        us[slot].push_back(sample);
       }
     }
   }
