@@ -639,6 +639,51 @@ class PartnerPrefetch {
   const BodyRecord* bodies_;
 };
 
+// Software prefetch of the pair list's own arrays, which the pair loop reads in order: the
+// partners, the rows' particles, the memory flags, the histories and (EPSD) the rolling springs.
+// They are sequential streams, but at large N the loop and the first pass it carries read some
+// twenty streams at once, more than the hardware prefetchers follow: without this each new line
+// of these arrays came from memory when the loop reached it (settled bed, 4e5 pellets, 1
+// thread: step x1.13 with it, same bits; 1e4 x1.01). at(k), called once per 8 pairs, asks for
+// pairs k + k_ahead .. + 7: a line of partners, rows and flags (most of them already asked for)
+// and the five lines of their 8 x 40-byte histories (three of 8 x 24-byte springs). Prefetches
+// change no result. (Inlined: as a call it gave none of the gain, the vector scan's registers
+// being saved around it.)
+class PairListPrefetch {
+ public:
+  explicit PairListPrefetch(const PairList& pl)
+      : last_(static_cast<std::uint32_t>(pl.j.size() -
+                                         std::min(pl.j.size(), std::size_t{k_ahead + 8}))),
+        j_(pl.j.data()),
+        row_(pl.row.size() == pl.j.size() ? pl.row.data() : nullptr),
+        held_(pl.held.data()),
+        hist_(pl.history.data()),
+        roll_(pl.roll.size() == pl.j.size() ? pl.roll.data() : nullptr) {}
+
+  __attribute__((always_inline)) void at(std::uint32_t k) const {
+    if (k >= last_) return;  // (nothing past the arrays)
+    const std::uint32_t a = k + k_ahead;
+    __builtin_prefetch(j_ + a, 0, 3);
+    if (row_ != nullptr) __builtin_prefetch(row_ + a, 0, 3);
+    __builtin_prefetch(held_ + a, 0, 3);
+    const char* h = reinterpret_cast<const char*>(hist_ + a);
+    for (int q = 0; q < 5; ++q) __builtin_prefetch(h + 64 * q, 1, 3);
+    if (roll_ != nullptr) {
+      const char* r = reinterpret_cast<const char*>(roll_ + a);
+      for (int q = 0; q < 3; ++q) __builtin_prefetch(r + 64 * q, 1, 3);
+    }
+  }
+
+ private:
+  static constexpr std::uint32_t k_ahead = 256;  // pairs
+  std::uint32_t last_;  // from this k on, pairs k + k_ahead .. + 7 run past the list: none
+  const std::uint32_t* j_;
+  const std::uint32_t* row_;
+  const Held* held_;
+  const ContactHistory* hist_;
+  const Vec3* roll_;
+};
+
 // Pairs not apart gathered into blocks, the law vectorised over each block; chunk by chunk, each
 // block's results added to the particles in pair order (core/state.hpp, PairList).
 template <NormalModel NM, RollingModel RM>
@@ -659,6 +704,7 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
   {
     PairBlock b;
     PartnerPrefetch ahead(p, force, torque, bodies);
+    const PairListPrefetch list_ahead(pl);
     std::uint32_t end = 0;  // one past the chunk's last particle
     auto flush = [&] {
       pad_block<false>(b);
@@ -703,6 +749,7 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
         const std::uint32_t k1 = row_begin[i + 1];
         if (k1 > row_begin[i]) ahead.to(partner[k1 - 1]);  // the row's largest partner
         for (std::uint32_t k = row_begin[i]; k < k1; ++k) {
+          if ((k & 7u) == 0) list_ahead.at(k);
           const std::uint32_t j = partner[k];
           double dx = xix - pos[j].x, dy = xiy - pos[j].y, dz = xiz - pos[j].z;
           if constexpr ((k_mask & 1) != 0) dx = wrap(dx, len.x);
@@ -773,6 +820,7 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
         const __mmask8 live = left >= 8 ? __mmask8(0xff) : __mmask8((1u << left) - 1u);
         const __m256i kv = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(k)), iota);
         const __m256i jv = _mm256_maskz_loadu_epi32(live, partner + k);
+        list_ahead.at(k);
         {  // the partners' leading edge, ahead of the loads (PartnerPrefetch)
           __m256i mx = _mm256_max_epu32(jv, _mm256_permute2x128_si256(jv, jv, 1));
           mx = _mm256_max_epu32(mx, _mm256_shuffle_epi32(mx, 0x4E));
