@@ -68,6 +68,20 @@ def bed_scan(args, work):
                      f"{r['median_ratio_to_smallest_n']:.2f} | " if inter else "") +
                     f"{r.get('bytes_per_particle', 0):.0f} | {r['pairs_per_particle']:.2f} | "
                     f"{r['cpu_s'] / r['wall_s']:.2f} |")
+    # The goal's reading (issue 5: cost per step linear in N within 20 %): each thread count's
+    # costliest N against its smallest, from the median over rounds where there are rounds.
+    key = "median_ratio_to_smallest_n" if inter else None
+    verdict = []
+    for t in sorted(base):
+        mine = [r for r in runs if r["threads"] == t]
+        ratio = (lambda r: r[key]) if key else (lambda r: r["us_per_particle_step"] / base[t])
+        worst = max(mine[1:], key=ratio, default=None)
+        if worst is not None:
+            verdict.append(f"{t} thread(s) {ratio(worst):.2f} (N = {worst['n']})")
+    if verdict:
+        rows.append("\nlinearity (costliest N against the smallest, µs per particle-step" +
+                    (", median over rounds" if inter else "") + "; goal at most 1.20): " +
+                    ", ".join(verdict))
     return "\n".join(rows)
 
 
@@ -155,7 +169,8 @@ def widths_scan(args, work):
                 h = len(r) // 2
                 med = r[h] if len(r) % 2 else (r[h - 1] + r[h]) / 2
                 summary.append(f"{t} thread(s), {w:g} m against {widths[0]:g} m: median {med:.2f} "
-                               f"over {len(r)} windows (range {r[0]:.2f}–{r[-1]:.2f})")
+                               f"over {len(r)} windows (range {r[0]:.2f}–{r[-1]:.2f}; linearity goal at "
+                               "most 1.20)")
     return "\n".join(rows) + "\n\n" + "\n".join(f"- {x}" for x in summary)
 
 
