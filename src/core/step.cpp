@@ -334,6 +334,54 @@ inline void to_columns(__m512d a, __m512d b, __m512d c, __m512d& x, __m512d& y, 
   z = _mm512_permutex2var_pd(_mm512_permutex2var_pd(a, iz0, b), iz1, c);
 }
 
+// Software prefetch of what only the first pass reads, in particle order: the masses and
+// inertias, the rebuild positions and skin shares, the flags, and (the walls in the pass) each
+// particle's wall candidates and their memory. Like the pair list's (core/pair_block_kernel.inc,
+// PairListPrefetch), these streams are more than the hardware prefetchers follow beside the
+// pair loop's; at(i), once per eight particles, asks for particles i + 64 .. + 7 (settled bed,
+// 4e5, 1 thread: step x1.00-1.05 in quiet pairs, 1e4 x1.00; changes no result).
+class FirstPassPrefetch {
+ public:
+  FirstPassPrefetch(const State& s, const DriftPass& d)
+      : p_(s.p),
+        wl_(s.walls),
+        d_(d),
+        last_(s.p.size() - std::min<std::size_t>(s.p.size(), 72)),
+        walls_(s.walls.begin.size() == s.p.size() + 1) {}
+
+  __attribute__((always_inline)) void at(std::size_t i) const {
+    if (i >= last_) return;  // (nothing past the arrays)
+    const std::size_t a = i + 64;
+    __builtin_prefetch(p_.mass.data() + a, 0, 3);
+    __builtin_prefetch(p_.inv_mass.data() + a, 0, 3);
+    __builtin_prefetch(p_.inv_inertia.data() + a, 0, 3);
+    __builtin_prefetch(p_.flags.data() + a, 0, 3);
+    if (d_.test) {
+      __builtin_prefetch(d_.lim + a, 0, 3);
+      __builtin_prefetch(d_.lim_w + a, 0, 3);
+    }
+    __builtin_prefetch(d_.where + a, 1, 3);
+    const char* x0 = reinterpret_cast<const char*>(p_.pos_at_rebuild.data() + a);
+    for (int q = 0; q < 3; ++q) __builtin_prefetch(x0 + 64 * q, 0, 3);
+    if (walls_) {
+      __builtin_prefetch(wl_.begin.data() + a + 8, 0, 3);
+      const std::uint32_t w0 = wl_.begin[a], w1 = wl_.begin[a + 8];
+      __builtin_prefetch(wl_.elem.data() + w0, 0, 3);
+      __builtin_prefetch(wl_.held.data() + w0, 0, 3);
+      const char* h1 = reinterpret_cast<const char*>(wl_.history.data() + w1);
+      for (const char* c = reinterpret_cast<const char*>(wl_.history.data() + w0); c < h1; c += 64)
+        __builtin_prefetch(c, 1, 3);
+    }
+  }
+
+ private:
+  const Particles& p_;
+  const WallList& wl_;
+  const DriftPass& d_;
+  std::size_t last_;  // from this i on, particles i + 64 .. + 7 run past the arrays: none
+  bool walls_;
+};
+
 // kick_drift_sense()'s loop for particles [first, last): blocks of eight without removed
 // particles in vectors, the same operations in the same order as `one` (the scalar body, which
 // takes the rest), so the same bits.
@@ -382,6 +430,7 @@ void kick_drift_v4(const Model& m, State& s, const DriftPass& d, std::size_t fir
     grav[k] = _mm512_load_pd(g);
   }
   __m512d vmax = _mm512_set1_pd(d2max);
+  const FirstPassPrefetch ahead(s, d);
   std::size_t i = first;
   for (; i + 8 <= last; i += 8) {
     std::uint64_t fl;
@@ -404,6 +453,7 @@ void kick_drift_v4(const Model& m, State& s, const DriftPass& d, std::size_t fir
         p.torque[q] = tq;
       }
     }
+    ahead.at(i);
     double* fp = &p.force[i].x;
     double* tp = &p.torque[i].x;
     double* vp = &p.vel[i].x;
