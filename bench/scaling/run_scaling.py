@@ -25,6 +25,7 @@ import argparse
 import csv
 import json
 import os
+import statistics
 import subprocess
 import sys
 import time
@@ -70,11 +71,14 @@ def bed_scan(args, work):
                     f"{r['cpu_s'] / r['wall_s']:.2f} |")
     # The goal's reading (issue 5: cost per step linear in N within 20 %): each thread count's
     # costliest N against its smallest, from the median over rounds where there are rounds.
-    key = "median_ratio_to_smallest_n" if inter else None
+    def ratio(r):
+        if inter:
+            return r["median_ratio_to_smallest_n"]
+        return r["us_per_particle_step"] / base[r["threads"]]
+
     verdict = []
     for t in sorted(base):
         mine = [r for r in runs if r["threads"] == t]
-        ratio = (lambda r: r[key]) if key else (lambda r: r["us_per_particle_step"] / base[t])
         worst = max(mine[1:], key=ratio, default=None)
         if worst is not None:
             verdict.append(f"{t} thread(s) {ratio(worst):.2f} (N = {worst['n']})")
@@ -166,8 +170,7 @@ def widths_scan(args, work):
         for w in widths[1:]:
             r = sorted(ratios[w])
             if r:
-                h = len(r) // 2
-                med = r[h] if len(r) % 2 else (r[h - 1] + r[h]) / 2
+                med = statistics.median(r)
                 summary.append(f"{t} thread(s), {w:g} m against {widths[0]:g} m: median {med:.2f} "
                                f"over {len(r)} windows (range {r[0]:.2f}–{r[-1]:.2f}; linearity goal at "
                                "most 1.20)")

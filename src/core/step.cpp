@@ -310,6 +310,7 @@ bool g_scalar_drift = false;  // use_scalar_drift()
 // What the drift pass needs besides the particles.
 struct DriftPass {
   bool pending, test;
+  bool walls;  // the analytic walls follow in the same pass (FirstPass::fuse)
   Vec3 carried;
   std::uint32_t* where;
   const double *lim, *lim_w;
@@ -343,11 +344,7 @@ inline void to_columns(__m512d a, __m512d b, __m512d c, __m512d& x, __m512d& y, 
 class FirstPassPrefetch {
  public:
   FirstPassPrefetch(const State& s, const DriftPass& d)
-      : p_(s.p),
-        wl_(s.walls),
-        d_(d),
-        last_(s.p.size() - std::min<std::size_t>(s.p.size(), 72)),
-        walls_(s.walls.begin.size() == s.p.size() + 1) {}
+      : p_(s.p), wl_(s.walls), d_(d), last_(s.p.size() - std::min<std::size_t>(s.p.size(), 72)) {}
 
   __attribute__((always_inline)) void at(std::size_t i) const {
     if (i >= last_) return;  // (nothing past the arrays)
@@ -363,7 +360,7 @@ class FirstPassPrefetch {
     __builtin_prefetch(d_.where + a, 1, 3);
     const char* x0 = reinterpret_cast<const char*>(p_.pos_at_rebuild.data() + a);
     for (int q = 0; q < 3; ++q) __builtin_prefetch(x0 + 64 * q, 0, 3);
-    if (walls_) {
+    if (d_.walls) {
       __builtin_prefetch(wl_.begin.data() + a + 8, 0, 3);
       const std::uint32_t w0 = wl_.begin[a], w1 = wl_.begin[a + 8];
       __builtin_prefetch(wl_.elem.data() + w0, 0, 3);
@@ -379,7 +376,6 @@ class FirstPassPrefetch {
   const WallList& wl_;
   const DriftPass& d_;
   std::size_t last_;  // from this i on, particles i + 64 .. + 7 run past the arrays: none
-  bool walls_;
 };
 
 // kick_drift_sense()'s loop for particles [first, last): blocks of eight without removed
@@ -732,7 +728,8 @@ class FirstPassThread {
   void drift(std::size_t first, std::size_t last) {
 #if PDEM_DRIFT_V4
     if (fp_.drift_v4) {
-      const DriftPass dp{fp_.pending, fp_.test, fp_.carried, fp_.where, fp_.lim, fp_.lim_w};
+      const DriftPass dp{fp_.pending, fp_.test, fp_.fuse, fp_.carried,
+                         fp_.where,   fp_.lim,  fp_.lim_w};
       kick_drift_v4(fp_.m, fp_.s, dp, first, last, past_, past_w_, any_, moved_, d2max_,
                     [this](std::size_t i) { one(i); });
       return;
