@@ -794,7 +794,14 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
     // 15-25 % faster and the law's loads as much slower: not kept.)
     const std::uint32_t* row_of = pl.row.data();
     const bool vector_scan =
-        pl.row.size() == pl.j.size() && 3 * static_cast<std::uint64_t>(n) < (1ull << 31);
+        pl.row.size() == pl.j.size() && 4 * static_cast<std::uint64_t>(n) < (1ull << 31);
+    // The radii from the BodyRecords where there are some (index 4 i, scale 8: 32 bytes a
+    // record), which PartnerPrefetch already asks for at the leading edge; the radius array is
+    // one more stream that nothing prefetches (perf, 4e5 bed: the radius gathers were the scan's
+    // largest stall, +2.8 ns a particle-step against 1e4).
+    const double* scan_radius = bodies != nullptr ? &bodies[0].radius : radius;
+    const int radius_shift = bodies != nullptr ? 2 : 0;
+    static_assert(sizeof(BodyRecord) == 4 * sizeof(double));
     auto scan = [&](auto mask_c, std::uint32_t i0, std::uint32_t i1) {
       constexpr int k_mask = decltype(mask_c)::value;
       const double* px = &pos[0].x;
@@ -841,8 +848,11 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
         if constexpr ((k_mask & 4) != 0) dz = wrap(dz, len.z);
         const __m512d d2 = _mm512_add_pd(
             _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
-        const __m512d reach = _mm512_add_pd(_mm512_mask_i32gather_pd(zero, live, iv, radius, 8),
-                                            _mm512_mask_i32gather_pd(zero, live, jv, radius, 8));
+        const __m256i ir = _mm256_slli_epi32(iv, radius_shift);
+        const __m256i jr = _mm256_slli_epi32(jv, radius_shift);
+        const __m512d reach =
+            _mm512_add_pd(_mm512_mask_i32gather_pd(zero, live, ir, scan_radius, 8),
+                          _mm512_mask_i32gather_pd(zero, live, jr, scan_radius, 8));
         const __mmask8 far =
             _mm512_cmp_pd_mask(d2, _mm512_mul_pd(_mm512_mul_pd(reach, reach), tol), _CMP_GT_OQ);
         const __m128i fl = _mm_maskz_loadu_epi8(live, reinterpret_cast<const char*>(held + k));
@@ -1013,7 +1023,9 @@ class WallBlocks {
     const Particles& p = s_.p;
     WallList& wl = wl_;
     if (wl.begin[i] == wl.begin[i + 1]) return;
-    const double ri = p.radius[i];
+    // (From the BodyRecord where there is one: the pair loop has just read it, while nothing
+    // else in the step reads the radius array.)
+    const double ri = bodies_ != nullptr ? bodies_[i].radius : p.radius[i];
     const Vec3 x = p.pos[i];
     for (std::uint32_t k = wl.begin[i]; k < wl.begin[i + 1] && wl.elem[k] < mesh0_; ++k) {
       const std::uint32_t e = wl.elem[k];
