@@ -312,16 +312,22 @@ RunSummary run_case(const Case& c, const RunOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   // performance.csv: cumulative wall time and work at each streams bin, so that the cost of any
   // window of the run (e.g. after the fill) can be read off; rewritten with the tables.
+  // Then the seconds of each named phase of the step so far (`<phase>_s`: run.json's timings at
+  // the last row), so that a window's cost can be split (how much the rebuilds take, say).
   std::string perf =
-      "time_s,wall_s,particles,steps,particle_steps,neighbour_rebuilds,pair_list_entries\n";
+      "time_s,wall_s,particles,steps,particle_steps,neighbour_rebuilds,pair_list_entries";
+  for (const char* name : k_phase_names) perf += fmt::format(",{}_s", name);
+  perf += '\n';
   std::int64_t perf_steps = -1;  // steps at the last row
   auto perf_row = [&] {
     if (r.steps == perf_steps) return;
     perf_steps = r.steps;
     perf += fmt::format(
-        "{:.6g},{:.6f},{},{},{:.0f},{},{}\n", s.time,
+        "{:.6g},{:.6f},{},{},{:.0f},{},{}", s.time,
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
         particles_in_domain(s), r.steps, r.particle_steps, s.rebuilds, s.pairs.j.size());
+    for (const double sec : s.phase_seconds) perf += fmt::format(",{:.6f}", sec);
+    perf += '\n';
     write_file_atomic(out / "performance.csv", perf);
   };
   perf_row();

@@ -90,6 +90,18 @@ TEST(SceneRun, RollDropBalancesAndWritesEveryOutput) {
               0.5);
   for (std::size_t k = 1; k < perf.size(); ++k)
     EXPECT_GE(std::stod(perf[k].at("wall_s")), std::stod(perf[k - 1].at("wall_s")));
+  // Each phase's seconds: cumulative, at the end run.json's timings (to the 1e-6 s printed), and
+  // over the rows together no more than the wall time between them (phases do not overlap).
+  double phases = 0.0;
+  for (const char* name : {"integrate", "rebuild", "pair_forces", "wall_forces", "gather"}) {
+    const std::string col = std::string(name) + "_s";
+    for (std::size_t k = 1; k < perf.size(); ++k)
+      EXPECT_GE(std::stod(perf[k].at(col)), std::stod(perf[k - 1].at(col))) << col;
+    EXPECT_NEAR(std::stod(perf.back().at(col)), run["timings"][name].get<double>(), 1e-6) << col;
+    phases += std::stod(perf.back().at(col)) - std::stod(perf.front().at(col));
+  }
+  EXPECT_LE(phases,
+            std::stod(perf.back().at("wall_s")) - std::stod(perf.front().at("wall_s")) + 1e-5);
 
   // Frames at t = 0, 0.2, ..., 2.0, listed in the series files.
   for (const char* base : {"particles", "walls"}) {
