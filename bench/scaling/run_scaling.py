@@ -14,7 +14,11 @@ Two scans:
           filling from empty for the same time: in each 1 s window every slice carries the
           same flow and N in proportion to its width, so the cost per particle-step against
           the narrowest slice's in the same window is the screen's cost against N (the full
-          1.8 m case costs as the 1.8 m slice: bench/RESULTS.md, session 15).
+          1.8 m case costs as the 1.8 m slice: bench/RESULTS.md, session 15). With
+          --widths-paired the widths run at once, taking turns (SIGSTOP/SIGCONT) in which the
+          one furthest behind in simulated time runs alone on its threads: the same window of
+          every width then falls in the same minutes, so a shared machine's slow and fast
+          minutes fall on all widths alike (bench/RESULTS.md, session 17).
 
     python3 bench/scaling/run_scaling.py                      # both scans, defaults below
     python3 bench/scaling/run_scaling.py --bed-n 10000,40000 --screen-width 0.3 --screen-time 4
@@ -25,6 +29,7 @@ import argparse
 import csv
 import json
 import os
+import signal
 import statistics
 import subprocess
 import sys
@@ -117,6 +122,71 @@ def screen_scan(args, work):
     return "\n".join(rows)
 
 
+def run_paired(cmds, outs, logs, slice_s):
+    """Run the commands at once but one at a time, in turns of slice_s seconds (SIGSTOP and
+    SIGCONT), each turn going to the run that is furthest behind in simulated time: each runs
+    on all its threads alone, and the runs pass each simulated time within a few turns of each
+    other, so the same window of every run falls in the same minutes of a noisy machine. Return
+    each run's performance.csv rows with wall_s made the time the run was running (the stopped
+    turns taken out)."""
+    procs = []
+    for out in outs:  # a run's clock starts at its first row: none left from an earlier run
+        if os.path.exists(os.path.join(out, "performance.csv")):
+            os.remove(os.path.join(out, "performance.csv"))
+    for cmd, log_path in zip(cmds, logs):
+        f = open(log_path, "w")
+        pr = subprocess.Popen(cmd, stdout=f, stderr=subprocess.STDOUT)
+        os.kill(pr.pid, signal.SIGSTOP)
+        procs.append(pr)
+    t0 = [None] * len(procs)  # when each run's clock started (its first performance row)
+    running = [[] for _ in procs]  # [start, end] of each turn after t0
+    sim = [-1.0] * len(procs)  # simulated time of each run's last performance row
+    poll = 0.02
+
+    def first_row(k):
+        if t0[k] is None and os.path.exists(os.path.join(outs[k], "performance.csv")):
+            t0[k] = time.time()
+            running[k].append([t0[k], None])
+
+    def progress(k):
+        try:
+            with open(os.path.join(outs[k], "performance.csv")) as f:
+                last = f.read().strip().splitlines()[-1]
+            sim[k] = float(last.split(",")[0])
+        except (OSError, ValueError, IndexError):
+            pass
+
+    last_k = -1
+    while any(pr.poll() is None for pr in procs):
+        alive = [k for k, pr in enumerate(procs) if pr.poll() is None]
+        k = min(alive, key=lambda q: (sim[q], q == last_k))
+        last_k = k
+        pr = procs[k]
+        os.kill(pr.pid, signal.SIGCONT)
+        start = time.time()
+        if t0[k] is not None:
+            running[k].append([start, None])
+        while time.time() - start < slice_s and pr.poll() is None:
+            first_row(k)
+            time.sleep(poll)
+        if pr.poll() is None:
+            os.kill(pr.pid, signal.SIGSTOP)
+        first_row(k)
+        if running[k]:
+            running[k][-1][1] = time.time()
+        progress(k)
+    tabs = []
+    for k, pr in enumerate(procs):
+        if pr.returncode != 0:
+            sys.exit(f"{' '.join(cmds[k])} failed ({pr.returncode}): see {logs[k]}")
+        rows = list(csv.DictReader(open(os.path.join(outs[k], "performance.csv"))))
+        for row in rows:  # the run's own clock to its running time
+            at = t0[k] + float(row["wall_s"])
+            row["wall_s"] = str(sum(max(0.0, min(b, at) - a) for a, b in running[k] if b))
+        tabs.append(rows)
+    return tabs
+
+
 def widths_scan(args, work):
     """The base screen as periodic slices of several widths, each filling from empty for the
     same time: at a given time every slice holds the same flow (the feed is scaled by width), so
@@ -133,16 +203,28 @@ def widths_scan(args, work):
         for rep in range(args.widths_reps):
             order = widths[rep % len(widths):] + widths[:rep % len(widths)]
             tabs = {}
+            cmds, outs = [], []
             for w in order:
                 out = os.path.join(work, f"widths_w{w:g}_t{t}_r{rep + 1}")
-                cmd = [exe, "run", os.path.join(ROOT, "cases", "base_slice300.toml"), "--out", out,
-                       "-q", "--threads", str(t), "--set", f"screen.slice_width={w}",
-                       "--set", f"simulation.duration={args.widths_time}",
-                       "--set", "output.vtk_interval=0", "--set", "output.streams_interval=0.5"]
-                log("widths: " + " ".join(cmd))
-                with open(out + ".log", "w") as f:
-                    subprocess.run(cmd, check=True, stdout=f, stderr=subprocess.STDOUT)
-                tabs[w] = list(csv.DictReader(open(os.path.join(out, "performance.csv"))))
+                cmds.append([exe, "run", os.path.join(ROOT, "cases", "base_slice300.toml"),
+                             "--out", out, "-q", "--threads", str(t),
+                             "--set", f"screen.slice_width={w}",
+                             "--set", f"simulation.duration={args.widths_time}",
+                             "--set", "output.vtk_interval=0",
+                             "--set", "output.streams_interval=0.5"])
+                outs.append(out)
+            if args.widths_paired:
+                for cmd in cmds:
+                    log("widths (paired): " + " ".join(cmd))
+                paired = run_paired(cmds, outs, [o + ".log" for o in outs], args.widths_slice)
+                for w, perf_rows in zip(order, paired):
+                    tabs[w] = perf_rows
+            else:
+                for w, cmd, out in zip(order, cmds, outs):
+                    log("widths: " + " ".join(cmd))
+                    with open(out + ".log", "w") as f:
+                        subprocess.run(cmd, check=True, stdout=f, stderr=subprocess.STDOUT)
+                    tabs[w] = list(csv.DictReader(open(os.path.join(out, "performance.csv"))))
             nrow = min(len(v) for v in tabs.values())
             for k in range(0, nrow - 2, 2):  # 1 s windows of two 0.5 s rows
                 cells, cost = [], {}
@@ -205,6 +287,13 @@ def main():
                     help="widths scan: s simulated from empty")
     ap.add_argument("--widths-reps", type=int, default=1,
                     help="widths scan: repetitions, the order of the widths rotated each time")
+    ap.add_argument("--widths-paired", action="store_true",
+                    help="widths scan: run the widths at once, taking turns of --widths-slice "
+                         "s (each alone on its threads while the others are stopped), so that "
+                         "they share the machine's slow and fast minutes; wall times exclude "
+                         "the stopped turns")
+    ap.add_argument("--widths-slice", type=float, default=2.0,
+                    help="with --widths-paired: s of each turn")
     ap.add_argument("--widths-min-n", type=float, default=4000,
                     help="widths scan: windows where the narrowest slice holds fewer particles "
                          "are shown but left out of the median")
