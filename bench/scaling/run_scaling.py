@@ -175,14 +175,24 @@ def run_paired(cmds, outs, logs, slice_s):
         if running[k]:
             running[k][-1][1] = time.time()
         progress(k)
+    turns = os.path.join(os.path.dirname(outs[0]), f"turns_{os.path.basename(outs[0])}.json")
+    with open(turns, "w") as f:  # (kept for checking afterwards)
+        json.dump({"outs": outs, "t0": t0, "running": running}, f)
     tabs = []
     for k, pr in enumerate(procs):
         if pr.returncode != 0:
             sys.exit(f"{' '.join(cmds[k])} failed ({pr.returncode}): see {logs[k]}")
         rows = list(csv.DictReader(open(os.path.join(outs[k], "performance.csv"))))
+        outside = []
         for row in rows:  # the run's own clock to its running time
             at = t0[k] + float(row["wall_s"])
+            # A row is written while its run runs: one that falls in a stopped turn means the
+            # clocks were matched wrongly, and the windows around it are not to be trusted.
+            if not any(a - 0.05 <= at <= b + 0.05 for a, b in running[k] if b):
+                outside.append(row["time_s"])
             row["wall_s"] = str(sum(max(0.0, min(b, at) - a) for a, b in running[k] if b))
+        if outside:
+            log(f"warning: {outs[k]}: rows at t = {', '.join(outside)} s fall in a stopped turn")
         tabs.append(rows)
     return tabs
 
