@@ -138,6 +138,8 @@ def run_paired(cmds, outs, logs, slice_s):
         pr = subprocess.Popen(cmd, stdout=f, stderr=subprocess.STDOUT)
         os.kill(pr.pid, signal.SIGSTOP)
         procs.append(pr)
+    # Turns are timed on the monotonic clock, the one the runs' wall_s counts on (steady_clock):
+    # the system clock can be stepped under a VM, which would misplace rows against turns.
     t0 = [None] * len(procs)  # when each run's clock started (its first performance row)
     running = [[] for _ in procs]  # [start, end] of each turn after t0
     sim = [-1.0] * len(procs)  # simulated time of each run's last performance row
@@ -145,7 +147,7 @@ def run_paired(cmds, outs, logs, slice_s):
 
     def first_row(k):
         if t0[k] is None and os.path.exists(os.path.join(outs[k], "performance.csv")):
-            t0[k] = time.time()
+            t0[k] = time.monotonic()
             running[k].append([t0[k], None])
 
     def progress(k):
@@ -163,17 +165,17 @@ def run_paired(cmds, outs, logs, slice_s):
         last_k = k
         pr = procs[k]
         os.kill(pr.pid, signal.SIGCONT)
-        start = time.time()
+        start = time.monotonic()
         if t0[k] is not None:
             running[k].append([start, None])
-        while time.time() - start < slice_s and pr.poll() is None:
+        while time.monotonic() - start < slice_s and pr.poll() is None:
             first_row(k)
             time.sleep(poll)
         if pr.poll() is None:
             os.kill(pr.pid, signal.SIGSTOP)
         first_row(k)
         if running[k]:
-            running[k][-1][1] = time.time()
+            running[k][-1][1] = time.monotonic()
         progress(k)
     turns = os.path.join(os.path.dirname(outs[0]), f"turns_{os.path.basename(outs[0])}.json")
     with open(turns, "w") as f:  # (kept for checking afterwards)
