@@ -129,13 +129,14 @@ def run_paired(cmds, outs, logs, slice_s):
     other, so the same window of every run falls in the same minutes of a noisy machine. Return
     each run's performance.csv rows with wall_s made the time the run was running (the stopped
     turns taken out)."""
-    procs = []
-    for out in outs:  # a run's clock starts at its first row: none left from an earlier run
-        if os.path.exists(os.path.join(out, "performance.csv")):
-            os.remove(os.path.join(out, "performance.csv"))
+    perf = [os.path.join(out, "performance.csv") for out in outs]
+    for path in perf:  # a run's clock starts at its first row: none left from an earlier run
+        if os.path.exists(path):
+            os.remove(path)
+    procs, log_files = [], []
     for cmd, log_path in zip(cmds, logs):
-        f = open(log_path, "w")
-        pr = subprocess.Popen(cmd, stdout=f, stderr=subprocess.STDOUT)
+        log_files.append(open(log_path, "w"))
+        pr = subprocess.Popen(cmd, stdout=log_files[-1], stderr=subprocess.STDOUT)
         os.kill(pr.pid, signal.SIGSTOP)
         procs.append(pr)
     # Turns are timed on the monotonic clock, the one the runs' wall_s counts on (steady_clock):
@@ -146,13 +147,13 @@ def run_paired(cmds, outs, logs, slice_s):
     poll = 0.02
 
     def first_row(k):
-        if t0[k] is None and os.path.exists(os.path.join(outs[k], "performance.csv")):
+        if t0[k] is None and os.path.exists(perf[k]):
             t0[k] = time.monotonic()
             running[k].append([t0[k], None])
 
     def progress(k):
         try:
-            with open(os.path.join(outs[k], "performance.csv")) as f:
+            with open(perf[k]) as f:
                 last = f.read().strip().splitlines()[-1]
             sim[k] = float(last.split(",")[0])
         except (OSError, ValueError, IndexError):
@@ -177,6 +178,8 @@ def run_paired(cmds, outs, logs, slice_s):
         if running[k]:
             running[k][-1][1] = time.monotonic()
         progress(k)
+    for f in log_files:
+        f.close()
     turns = os.path.join(os.path.dirname(outs[0]), f"turns_{os.path.basename(outs[0])}.json")
     with open(turns, "w") as f:  # (kept for checking afterwards)
         json.dump({"outs": outs, "t0": t0, "running": running}, f)
@@ -184,7 +187,8 @@ def run_paired(cmds, outs, logs, slice_s):
     for k, pr in enumerate(procs):
         if pr.returncode != 0:
             sys.exit(f"{' '.join(cmds[k])} failed ({pr.returncode}): see {logs[k]}")
-        rows = list(csv.DictReader(open(os.path.join(outs[k], "performance.csv"))))
+        with open(perf[k]) as f:
+            rows = list(csv.DictReader(f))
         outside = []
         for row in rows:  # the run's own clock to its running time
             at = t0[k] + float(row["wall_s"])
