@@ -136,7 +136,12 @@ def run_paired(cmds, outs, logs, slice_s):
     procs, log_files = [], []
     for cmd, log_path in zip(cmds, logs):
         log_files.append(open(log_path, "w"))
-        pr = subprocess.Popen(cmd, stdout=log_files[-1], stderr=subprocess.STDOUT)
+        # Each run in a session of its own: when the shell that started this script exits, its
+        # process group is orphaned, and the kernel then sends SIGHUP and SIGCONT to every
+        # stopped member (POSIX); a run sharing that group was resumed in the middle of another's
+        # turn (the 2-4 s windows of session 17). A group of its own is never orphaned that way.
+        pr = subprocess.Popen(cmd, stdout=log_files[-1], stderr=subprocess.STDOUT,
+                              start_new_session=True)
         os.kill(pr.pid, signal.SIGSTOP)
         procs.append(pr)
     # Turns are timed on the monotonic clock, the one the runs' wall_s counts on (steady_clock):
