@@ -622,10 +622,22 @@ class PartnerPrefetch {
               p.omega_pred.data(), force,        torque},
         bodies_(bodies) {}
 
-  // Everything up to partner index jmax + k_ahead asked for.
-  void to(std::uint32_t jmax) {
-    if (next_ + k_skip < jmax) next_ = jmax;  // a new chunk, or a jump: no burst behind it
-    const std::uint32_t target = std::min(n_, jmax + k_ahead);
+  // Everything up to partner index jmax + k_ahead asked for (jmax: the largest partner of rows
+  // from row i on).
+  void to(std::uint32_t jmax, std::uint32_t i) {
+    std::uint32_t target = std::min(n_, jmax + k_ahead);
+    if (next_ < i) {
+      next_ = jmax;  // the rows have passed the edge (a new chunk): no burst behind them
+    } else if (next_ + k_skip < jmax) {
+      // Far past an edge that is still ahead of the rows: most often a partner across a
+      // periodic axis, not a new edge. Along the fastest axis of the cell order the first cell
+      // of a row of cells lists the last cell of its row and of the rows after it, a row's
+      // worth of particles past the edge (1.8 m screen slice: ~200; 0.3 m: ~35, within
+      // k_skip). Jumping there, as this did before, left the particles in between unasked
+      // for, on every row of cells. The edge moves on by k_catch instead; a real jump in the
+      // order is caught up in a few calls.
+      target = std::min(n_, next_ + k_catch);
+    }
     for (; next_ < target; next_ += 2) {
       for (const Vec3* a : vec3_) __builtin_prefetch(a + next_, 0, 3);
       if (bodies_ != nullptr) __builtin_prefetch(bodies_ + next_, 0, 3);
@@ -633,7 +645,7 @@ class PartnerPrefetch {
   }
 
  private:
-  static constexpr std::uint32_t k_ahead = 64, k_skip = 64;
+  static constexpr std::uint32_t k_ahead = 64, k_skip = 64, k_catch = 16;
   std::uint32_t n_, next_ = 0;
   const Vec3* vec3_[7];
   const BodyRecord* bodies_;
@@ -747,7 +759,7 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
         const double xix = pos[i].x, xiy = pos[i].y, xiz = pos[i].z;
         const double ri = radius[i];
         const std::uint32_t k1 = row_begin[i + 1];
-        if (k1 > row_begin[i]) ahead.to(partner[k1 - 1]);  // the row's largest partner
+        if (k1 > row_begin[i]) ahead.to(partner[k1 - 1], i);  // the row's largest partner
         for (std::uint32_t k = row_begin[i]; k < k1; ++k) {
           if ((k & 7u) == 0) list_ahead.at(k);
           const std::uint32_t j = partner[k];
@@ -793,6 +805,13 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
     // of 4 or 16 blocks between the scan and the law, to overlap the scan's gathers, made the scan
     // 15-25 % faster and the law's loads as much slower: not kept.)
     const std::uint32_t* row_of = pl.row.data();
+    // The partners k_near candidates ahead, from L2 into L1 (below).
+    const auto n_listed = static_cast<std::uint32_t>(pl.j.size());
+    constexpr std::uint32_t k_near = 16;
+    const Vec3* vel = p.vel.data();
+    const Vec3* omega = p.omega.data();
+    const Vec3* vel_pred = p.vel_pred.data();
+    const Vec3* omega_pred = p.omega_pred.data();
     const bool vector_scan =
         pl.row.size() == pl.j.size() && 4 * static_cast<std::uint64_t>(n) < (1ull << 31);
     // The radii from the BodyRecords where there are some (index 4 i, scale 8: 32 bytes a
@@ -828,11 +847,29 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
         const __m256i kv = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(k)), iota);
         const __m256i jv = _mm256_maskz_loadu_epi32(live, partner + k);
         list_ahead.at(k);
+        // The leading edge (PartnerPrefetch) brings a particle in about one plane of cells
+        // before its rows; where a plane holds more particles than L1 does (the 1.8 m screen
+        // slice: ~650, 130 kB of their arrays) the partners' loads then wait on L2. So the
+        // partners of the candidates k_near ahead are asked for once more, each: their
+        // position and BodyRecord for this scan, their velocities for gather_side(). (Screen
+        // slice, 1 thread: 1.8 m x0.91-0.94, 0.3 m x1.00; adding force and torque: 0.3 m
+        // x0.98.)
+        if (k + k_near + 8 <= n_listed) {
+          const std::uint32_t* jn = partner + k + k_near;
+          for (int l = 0; l < 8; ++l) {
+            __builtin_prefetch(pos + jn[l], 0, 3);
+            if (bodies != nullptr) __builtin_prefetch(bodies + jn[l], 0, 3);
+            __builtin_prefetch(vel + jn[l], 0, 3);
+            __builtin_prefetch(omega + jn[l], 0, 3);
+            __builtin_prefetch(vel_pred + jn[l], 0, 3);
+            __builtin_prefetch(omega_pred + jn[l], 0, 3);
+          }
+        }
         {  // the partners' leading edge, ahead of the loads (PartnerPrefetch)
           __m256i mx = _mm256_max_epu32(jv, _mm256_permute2x128_si256(jv, jv, 1));
           mx = _mm256_max_epu32(mx, _mm256_shuffle_epi32(mx, 0x4E));
           mx = _mm256_max_epu32(mx, _mm256_shuffle_epi32(mx, 0xB1));
-          ahead.to(static_cast<std::uint32_t>(_mm256_cvtsi256_si32(mx)));
+          ahead.to(static_cast<std::uint32_t>(_mm256_cvtsi256_si32(mx)), row_of[k]);
         }
         const __m256i iv = _mm256_maskz_loadu_epi32(live, row_of + k);
         const __m256i j3 = _mm256_add_epi32(jv, _mm256_add_epi32(jv, jv));
