@@ -626,17 +626,19 @@ class PartnerPrefetch {
   // from row i on).
   void to(std::uint32_t jmax, std::uint32_t i) {
     std::uint32_t target = std::min(n_, jmax + k_ahead);
-    if (next_ < i) {
-      next_ = jmax;  // the rows have passed the edge (a new chunk): no burst behind them
-    } else if (next_ + k_skip < jmax) {
-      // Far past an edge that is still ahead of the rows: most often a partner across a
-      // periodic axis, not a new edge. Along the fastest axis of the cell order the first cell
-      // of a row of cells lists the last cell of its row and of the rows after it, a row's
-      // worth of particles past the edge (1.8 m screen slice: ~200; 0.3 m: ~35, within
-      // k_skip). Jumping there, as this did before, left the particles in between unasked
-      // for, on every row of cells. The edge moves on by k_catch instead; a real jump in the
-      // order is caught up in a few calls.
-      target = std::min(n_, next_ + k_catch);
+    if (next_ + k_skip < jmax) {
+      if (next_ < i) {
+        next_ = jmax;  // the rows have passed the edge (a new chunk): no burst behind them
+      } else {
+        // Far past an edge that is still ahead of the rows: most often a partner across a
+        // periodic axis, not a new edge. Along the fastest axis of the cell order the first
+        // cell of a row of cells lists the last cell of its row and of the rows after it, a
+        // row's worth of particles past the edge (1.8 m screen slice: ~200; 0.3 m: ~35,
+        // within k_skip). Jumping there, as this did before, left the particles in between
+        // unasked for, on every row of cells. The edge moves on by k_catch instead; a real
+        // jump in the order is caught up in a few calls.
+        target = std::min(n_, next_ + k_catch);
+      }
     }
     for (; next_ < target; next_ += 2) {
       for (const Vec3* a : vec3_) __builtin_prefetch(a + next_, 0, 3);
@@ -805,8 +807,10 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
     // of 4 or 16 blocks between the scan and the law, to overlap the scan's gathers, made the scan
     // 15-25 % faster and the law's loads as much slower: not kept.)
     const std::uint32_t* row_of = pl.row.data();
-    // The partners k_near candidates ahead, from L2 into L1 (below).
-    const auto n_listed = static_cast<std::uint32_t>(pl.j.size());
+    // The partners k_near candidates ahead, from L2 into L1 (below), from k_near_min particles
+    // on (fewer stay in L1 from their first touch to their rows: 1e4 bed x0.98 with it).
+    constexpr std::uint32_t k_near_min = 32768;
+    const auto n_listed = n >= k_near_min ? static_cast<std::uint32_t>(pl.j.size()) : 0u;
     constexpr std::uint32_t k_near = 16;
     const Vec3* vel = p.vel.data();
     const Vec3* omega = p.omega.data();
