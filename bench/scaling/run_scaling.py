@@ -20,6 +20,13 @@ Two scans:
           every width then falls in the same minutes, so a shared machine's slow and fast
           minutes fall on all widths alike (bench/RESULTS.md, session 17).
 
+  snapshots  (not in the default scans) the same slices from a snapshot of each at
+          --snap-time s (a particle CSV turned into a case of [[particle]] entries, made once
+          and kept in --snap-cache), each timed over --snap-window s in rounds that take every
+          width once: minutes instead of the widths scan's quarter hour, for comparing builds
+          at the screen's largest N. The snapshot starts without contact memory and with the
+          feed's fall empty; the first 0.05 s bin is left out (bench/RESULTS.md, session 18).
+
     python3 bench/scaling/run_scaling.py                      # both scans, defaults below
     python3 bench/scaling/run_scaling.py --bed-n 10000,40000 --screen-width 0.3 --screen-time 4
 Standard library only. Prints one markdown table per scan and writes them (and the raw JSON)
@@ -280,6 +287,101 @@ def widths_scan(args, work):
     return "\n".join(rows) + "\n\n" + "\n".join(f"- {x}" for x in summary)
 
 
+def perf_window(path):
+    """us per particle-step and the phases' shares of it, from the second row of a
+    performance.csv to its last."""
+    rows = list(csv.DictReader(open(path)))
+    a, b = rows[1], rows[-1]
+    ps = float(b["particle_steps"]) - float(a["particle_steps"])
+    cost = {k: 1e6 * (float(b[k]) - float(a[k])) / ps
+            for k in ("wall_s", "rebuild_s", "pair_forces_s")}
+    n = (float(a["particles"]) + float(b["particles"])) / 2
+    return n, cost
+
+
+def snapshot_case(args, exe, width, cache, threads):
+    """A case that starts from the slice `width` m wide at --snap-time s: made once (a run
+    from empty writing its particles at that time), then read from the cache."""
+    case = os.path.join(cache, f"snap_w{width:g}_t{args.snap_time:g}.toml")
+    # Data files resolve beside the case or in a data/ folder beside it.
+    data = os.path.join(cache, "data")
+    if not os.path.exists(data):
+        os.symlink(os.path.join(ROOT, "data"), data)
+    if os.path.exists(case):
+        return case
+    out = os.path.join(cache, f"fill_w{width:g}")
+    cmd = [exe, "run", os.path.join(ROOT, "cases", "base_slice300.toml"), "--out", out, "-q",
+           "--threads", str(threads), "--set", f"screen.slice_width={width}",
+           "--set", f"simulation.duration={args.snap_time}", "--set", "output.vtk_interval=0",
+           "--set", "output.particles_csv=particles.csv",
+           "--set", f"output.particles_interval={args.snap_time}"]
+    log("snapshot: " + " ".join(cmd))
+    with open(out + ".log", "w") as f:
+        subprocess.run(cmd, check=True, stdout=f, stderr=subprocess.STDOUT)
+    with open(os.path.join(out, "particles.csv")) as f:
+        rows = list(csv.DictReader(f))
+    t_last = max(float(r["t"]) for r in rows)
+    rows = [r for r in rows if float(r["t"]) == t_last]
+    tmp = case + ".part"
+    with open(tmp, "w") as f:
+        f.write(f"# The {width:g} m slice at t = {t_last:g} s ({len(rows)} particles, from "
+                f"{out}); run_scaling.py --scans snapshots\n")
+        f.write(f'extends = "{os.path.join(ROOT, "cases", "base_slice300.toml")}"\n\n'
+                f"[screen]\nslice_width = {width}\n")
+        for r in rows:
+            f.write(f'\n[[particle]]\nmaterial = "{args.snap_material}"\nradius = {r["radius"]}\n'
+                    f'position = [{r["x"]}, {r["y"]}, {r["z"]}]\n'
+                    f'velocity = [{r["vx"]}, {r["vy"]}, {r["vz"]}]\n'
+                    f'angular_velocity = [{r["wx"]}, {r["wy"]}, {r["wz"]}]\n')
+    os.replace(tmp, case)
+    log(f"snapshot: {case}, {len(rows)} particles at t = {t_last:g} s")
+    return case
+
+
+def snapshots_scan(args, work):
+    """The screen slices from their snapshots, each width timed once per round."""
+    exe = args.pelletdem
+    widths = [float(w) for w in args.widths.split(",")]
+    threads = [int(x) for x in args.threads.split(",")]
+    cache = args.snap_cache or os.path.join(work, "snapshots")
+    os.makedirs(cache, exist_ok=True)
+    cases = {w: snapshot_case(args, exe, w, cache, max(threads)) for w in widths}
+    rows = ["| threads | round | " + " | ".join(f"{w:g} m: particles, µs (rebuild, pairs)"
+                                                for w in widths) +
+            " | " + " | ".join(f"{w:g} m / {widths[0]:g} m" for w in widths[1:]) + " |",
+            "|---:|---:|" + "---:|" * (2 * len(widths) - 1)]
+    summary = []
+    for t in threads:
+        ratios = {w: [] for w in widths[1:]}
+        for rnd in range(args.snap_rounds):
+            order = widths[rnd % len(widths):] + widths[:rnd % len(widths)]
+            cost = {}
+            for w in order:
+                out = os.path.join(work, f"snap_w{w:g}_t{t}")
+                cmd = [exe, "run", cases[w], "--out", out, "-q", "--threads", str(t),
+                       "--set", f"simulation.duration={args.snap_window}",
+                       "--set", "output.vtk_interval=0", "--set", "output.streams_interval=0.05"]
+                with open(out + ".log", "w") as f:
+                    subprocess.run(cmd, check=True, stdout=f, stderr=subprocess.STDOUT)
+                cost[w] = perf_window(os.path.join(out, "performance.csv"))
+            cells = [f"{cost[w][0]:.0f}, {cost[w][1]['wall_s']:.4f} "
+                     f"({cost[w][1]['rebuild_s']:.4f}, {cost[w][1]['pair_forces_s']:.4f})"
+                     for w in widths]
+            rel = []
+            for w in widths[1:]:
+                r = cost[w][1]["wall_s"] / cost[widths[0]][1]["wall_s"]
+                ratios[w].append(r)
+                rel.append(f"{r:.2f}")
+            rows.append(f"| {t} | {rnd + 1} | " + " | ".join(cells) + " | " + " | ".join(rel) +
+                        " |")
+        for w in widths[1:]:
+            r = sorted(ratios[w])
+            summary.append(f"snapshots: {t} thread(s), {w:g} m against {widths[0]:g} m at "
+                           f"t = {args.snap_time:g} s: median {statistics.median(r):.2f} over "
+                           f"{len(r)} rounds (range {r[0]:.2f}–{r[-1]:.2f})")
+    return "\n".join(rows) + "\n\n" + "\n".join(f"- {x}" for x in summary)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--build", default=os.path.join(ROOT, "build", "release"))
@@ -303,7 +405,7 @@ def main():
     ap.add_argument("--bed-round-psteps", type=float, default=4e7,
                     help="with interleaved rounds, particle-steps timed per N in a round")
     ap.add_argument("--widths", default="0.3,0.6,1.2,1.8",
-                    help="widths scan: slice widths, m (the first is the reference)")
+                    help="widths and snapshots scans: slice widths, m (the first is the reference)")
     ap.add_argument("--widths-time", type=float, default=6.0,
                     help="widths scan: s simulated from empty")
     ap.add_argument("--widths-reps", type=int, default=1,
@@ -318,6 +420,17 @@ def main():
     ap.add_argument("--widths-min-n", type=float, default=4000,
                     help="widths scan: windows where the narrowest slice holds fewer particles "
                          "are shown but left out of the median")
+    ap.add_argument("--snap-time", type=float, default=12.0,
+                    help="snapshots scan: s simulated from empty to the snapshot")
+    ap.add_argument("--snap-window", type=float, default=0.45,
+                    help="snapshots scan: s simulated from the snapshot in each timing")
+    ap.add_argument("--snap-rounds", type=int, default=3,
+                    help="snapshots scan: rounds, each timing every width once (rotated order)")
+    ap.add_argument("--snap-cache", default=None,
+                    help="snapshots scan: folder for the snapshot cases (default WORK/snapshots): "
+                         "a rerun starts from them")
+    ap.add_argument("--snap-material", default="pellet",
+                    help="snapshots scan: material of the snapshot's particles")
     ap.add_argument("--screen-width", type=float, default=0.9, help="m, slice width")
     ap.add_argument("--screen-time", type=float, default=8.0, help="s simulated from empty")
     args = ap.parse_args()
@@ -341,6 +454,10 @@ def main():
         parts.append(f"### Screen slices {args.widths} m wide, {args.widths_time:g} s from "
                      "empty, cost per particle-step in 1 s windows\n\n" +
                      widths_scan(args, work=args.work))
+    if "snapshots" in scans:
+        parts.append(f"### Screen slices {args.widths} m wide from snapshots at "
+                     f"{args.snap_time:g} s, {args.snap_window:g} s each\n\n" +
+                     snapshots_scan(args, work=args.work))
     parts.append(f"load average {os.getloadavg()[0]:.2f} at end; {time.time() - t0:.0f} s in all")
     text = "\n\n".join(parts) + "\n"
     open(os.path.join(args.work, "scaling.md"), "w").write(text)
