@@ -808,9 +808,10 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
     // 15-25 % faster and the law's loads as much slower: not kept.)
     const std::uint32_t* row_of = pl.row.data();
     // The partners k_near candidates ahead, from L2 into L1 (below), from k_near_min particles
-    // on (fewer stay in L1 from their first touch to their rows: 1e4 bed x0.98 with it).
+    // on: with fewer, a plane of cells fits in L1 anyway (0.3 m slice, 1e4 bed). near_end: the
+    // pair list's end, or 0 for none.
     constexpr std::uint32_t k_near_min = 32768;
-    const auto n_listed = n >= k_near_min ? static_cast<std::uint32_t>(pl.j.size()) : 0u;
+    const auto near_end = n >= k_near_min ? static_cast<std::uint32_t>(pl.j.size()) : 0u;
     constexpr std::uint32_t k_near = 16;
     const Vec3* vel = p.vel.data();
     const Vec3* omega = p.omega.data();
@@ -858,7 +859,7 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
         // position and BodyRecord for this scan, their velocities for gather_side(). (Screen
         // slice, 1 thread: 1.8 m x0.91-0.94, 0.3 m x1.00; adding force and torque: 0.3 m
         // x0.98.)
-        if (k + k_near + 8 <= n_listed) {
+        if (k + k_near + 8 <= near_end) {
           const std::uint32_t* jn = partner + k + k_near;
           for (int l = 0; l < 8; ++l) {
             __builtin_prefetch(pos + jn[l], 0, 3);
