@@ -646,8 +646,18 @@ class PartnerPrefetch {
     }
   }
 
+  // The eight partners j[0..7] asked for once more, each: what the scan and gather_side() read
+  // of them (position, velocities, BodyRecord), not the force and torque the flush adds to.
+  __attribute__((always_inline)) void partners(const std::uint32_t* j) const {
+    for (int l = 0; l < 8; ++l) {
+      for (int a = 0; a < k_read; ++a) __builtin_prefetch(vec3_[a] + j[l], 0, 3);
+      if (bodies_ != nullptr) __builtin_prefetch(bodies_ + j[l], 0, 3);
+    }
+  }
+
  private:
   static constexpr std::uint32_t k_ahead = 64, k_skip = 64, k_catch = 16;
+  static constexpr int k_read = 5;  // vec3_'s arrays read of a partner (then force, torque)
   std::uint32_t n_, next_ = 0;
   const Vec3* vec3_[7];
   const BodyRecord* bodies_;
@@ -813,10 +823,6 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
     constexpr std::uint32_t k_near_min = 32768;
     const auto near_end = n >= k_near_min ? static_cast<std::uint32_t>(pl.j.size()) : 0u;
     constexpr std::uint32_t k_near = 16;
-    const Vec3* vel = p.vel.data();
-    const Vec3* omega = p.omega.data();
-    const Vec3* vel_pred = p.vel_pred.data();
-    const Vec3* omega_pred = p.omega_pred.data();
     const bool vector_scan =
         pl.row.size() == pl.j.size() && 4 * static_cast<std::uint64_t>(n) < (1ull << 31);
     // The radii from the BodyRecords where there are some (index 4 i, scale 8: 32 bytes a
@@ -859,17 +865,7 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
         // position and BodyRecord for this scan, their velocities for gather_side(). (Screen
         // slice, 1 thread: 1.8 m x0.91-0.94, 0.3 m x1.00; adding force and torque: 0.3 m
         // x0.98.)
-        if (k + k_near + 8 <= near_end) {
-          const std::uint32_t* jn = partner + k + k_near;
-          for (int l = 0; l < 8; ++l) {
-            __builtin_prefetch(pos + jn[l], 0, 3);
-            if (bodies != nullptr) __builtin_prefetch(bodies + jn[l], 0, 3);
-            __builtin_prefetch(vel + jn[l], 0, 3);
-            __builtin_prefetch(omega + jn[l], 0, 3);
-            __builtin_prefetch(vel_pred + jn[l], 0, 3);
-            __builtin_prefetch(omega_pred + jn[l], 0, 3);
-          }
-        }
+        if (k + k_near + 8 <= near_end) ahead.partners(partner + k + k_near);
         {  // the partners' leading edge, ahead of the loads (PartnerPrefetch)
           __m256i mx = _mm256_max_epu32(jv, _mm256_permute2x128_si256(jv, jv, 1));
           mx = _mm256_max_epu32(mx, _mm256_shuffle_epi32(mx, 0x4E));
