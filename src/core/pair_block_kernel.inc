@@ -896,7 +896,25 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
         const __m128i fl = _mm_maskz_loadu_epi8(live, reinterpret_cast<const char*>(held + k));
         const auto memory = static_cast<__mmask8>(_mm_test_epi8_mask(fl, fl));
         __mmask8 keep = live & (memory | static_cast<__mmask8>(~far));
-        if (any_removed) {
+        if (any_removed && bodies != nullptr) {
+          // A removed particle's radius is NaN in its BodyRecord (State::bodies), so is the
+          // reach of each of its pairs: those lanes are cleared, here in candidate order as
+          // below. (Their test was the flags of both particles, lane by lane: on the 1.8 m
+          // screen slice, where some particle leaves nearly every step, 1.5 ns a
+          // particle-step, against 0.2 at 0.3 m.) A lane cleared that had no memory changes
+          // nothing: its history and deferred slot are zero already.
+          const __mmask8 gone = keep & _mm512_cmp_pd_mask(reach, reach, _CMP_UNORD_Q);
+          if (gone != 0) {
+            alignas(32) std::uint32_t li[8], lj[8];
+            _mm256_store_si256(reinterpret_cast<__m256i*>(li), iv);
+            _mm256_store_si256(reinterpret_cast<__m256i*>(lj), jv);
+            for (unsigned rest = gone; rest != 0; rest &= rest - 1) {
+              const int l = __builtin_ctz(rest);
+              clear_pair(pl, li[l], lj[l], k + static_cast<std::uint32_t>(l), end, out);
+            }
+            keep = static_cast<__mmask8>(keep & ~gone);
+          }
+        } else if (any_removed) {
           alignas(32) std::uint32_t li[8], lj[8];
           _mm256_store_si256(reinterpret_cast<__m256i*>(li), iv);
           _mm256_store_si256(reinterpret_cast<__m256i*>(lj), jv);

@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "core/particles.hpp"
@@ -205,7 +206,16 @@ struct State {
   std::vector<std::vector<std::uint32_t>> scratch_wall_cands;  // (nelem)(*) rebuild: candidates
   // (n) radius, mass, inverse mass and inertia of the particles of the last rebuild, in their
   // order (set at each rebuild; the block kernel reads them where their count is the particles').
+  // A particle removed since (k_removed) has a NaN radius here (mark_removed_body()): the pair
+  // scan, which reads the radii from these records, finds its pairs from the sum of the radii
+  // instead of from each pair's flags.
   BigVector<BodyRecord> bodies;
 };
+
+// Particle i's BodyRecord marked removed (a NaN radius, State::bodies), where the records are
+// in use (as many as the particles: none inserted since the rebuild).
+inline void mark_removed_body(State& s, std::size_t i) {
+  if (s.bodies.size() == s.p.size()) s.bodies[i].radius = std::numeric_limits<double>::quiet_NaN();
+}
 
 }  // namespace pdem

@@ -295,6 +295,7 @@ void take_sensed(const Model& m, State& s) {
       ss.records.push_back({t, p.id[i], p.size_class[i], 2.0 * p.radius[i], p.mass[i], p.pos[i]});
     }
     p.flags[i] |= k_removed;
+    mark_removed_body(s, i);
     p.vel[i] = p.omega[i] = Vec3{};
     p.force[i] = p.torque[i] = Vec3{};  // as the wall stage leaves a removed particle's
     s.removed_pending += 1;

@@ -173,9 +173,13 @@ Coverage compare(NormalModel nm, RollingModel rm, bool periodic, std::uint32_t s
   EXPECT_GT(pl.cross_slot.size(), 20u);  // two chunks: some pairs cross
   // Every third seed without the BodyRecords a rebuild leaves (the kernel then reads the
   // particle arrays), the others with them.
-  if (seed % 3 != 0)
+  // (The removed ones with the NaN radius the step gives them: mark_removed_body().)
+  if (seed % 3 != 0) {
     for (std::uint32_t i = 0; i < n; ++i)
       s.bodies.push_back({s.p.radius[i], s.p.mass[i], s.p.inv_mass[i], s.p.inertia[i]});
+    for (std::uint32_t i = 0; i < n; ++i)
+      if (s.p.flags[i] & k_removed) mark_removed_body(s, i);
+  }
 
   const BigVector<Vec3> force0 = s.p.force, torque0 = s.p.torque;
   State ref = s;
@@ -296,6 +300,7 @@ WallCoverage compare_walls(NormalModel nm, RollingModel rm, std::uint32_t seed, 
     s.p.omega_pred[i] = s.p.omega[i] + d.vec(1.0);
     if (d.u() < 0.02) {
       s.p.flags[i] |= k_removed;
+      mark_removed_body(s, i);
       s.removed_pending += 1;
     }
   }
