@@ -819,11 +819,15 @@ void rebuild_neighbours(const Model& model, State& s) {
   }
 
   s.bodies.resize(n);
-#pragma omp parallel for schedule(static) if (nl > k_parallel_min)
+  const std::uint16_t material0 = n > 0 ? p.material[0] : 0;
+  bool one_material = n > 0;
+#pragma omp parallel for schedule(static) reduction(&& : one_material) if (nl > k_parallel_min)
   for (long i = 0; i < nl; ++i) {
     p.pos_at_rebuild[i] = p.pos[i];
     s.bodies[i] = {p.radius[i], p.mass[i], p.inv_mass[i], p.inertia[i]};
+    one_material = one_material && p.material[i] == material0;
   }
+  s.bodies_material = one_material ? material0 : -1;
   plan_thread_shares(s, omp_get_max_threads());
   s.list_rmax = rmax;
   s.rebuild_time = s.time;

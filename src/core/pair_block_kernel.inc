@@ -830,6 +830,12 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
     // one more stream that nothing prefetches (perf, 4e5 bed: the radius gathers were the scan's
     // largest stall, +2.8 ns a particle-step against 1e4).
     const double* scan_radius = bodies != nullptr ? &bodies[0].radius : radius;
+    // Where every particle has the same material (State::bodies_material): its pair-table
+    // entry, else -1. The materials of the lanes' partners are one more array that nothing
+    // prefetches (perf, 1 thread: 0.6 ns a particle-step at 0.3 m, 1.7 at 1.8 m).
+    const long one_param = bodies != nullptr && s.bodies_material >= 0
+                               ? static_cast<long>(s.bodies_material) * (nmat + 1)
+                               : -1;
     const int radius_shift = bodies != nullptr ? 2 : 0;
     static_assert(sizeof(BodyRecord) == 4 * sizeof(double));
     auto scan = [&](auto mask_c, std::uint32_t i0, std::uint32_t i1) {
@@ -848,6 +854,10 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
       };
       // The pair-table entries of the block's first `lanes` lanes (rows() sets them as it goes).
       auto set_params = [&](int lanes) {
+        if (one_param >= 0) {
+          for (int l = 0; l < lanes; ++l) b.param[l] = static_cast<std::uint32_t>(one_param);
+          return;
+        }
         for (int l = 0; l < lanes; ++l) b.param[l] = material[b.i[l]] * nmat + material[b.j[l]];
       };
       int count = b.count;

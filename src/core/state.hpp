@@ -210,6 +210,10 @@ struct State {
   // scan, which reads the radii from these records, finds its pairs from the sum of the radii
   // instead of from each pair's flags.
   BigVector<BodyRecord> bodies;
+  // The material of every particle in `bodies` where they all have the same one (most cases:
+  // one pellet material), else -1. The pair scan then takes the pair-table entry from it
+  // instead of from each lane's two materials.
+  int bodies_material = -1;
 };
 
 // Particle i's BodyRecord marked removed (a NaN radius, State::bodies), where the records are

@@ -173,12 +173,17 @@ Coverage compare(NormalModel nm, RollingModel rm, bool periodic, std::uint32_t s
   EXPECT_GT(pl.cross_slot.size(), 20u);  // two chunks: some pairs cross
   // Every third seed without the BodyRecords a rebuild leaves (the kernel then reads the
   // particle arrays), the others with them.
-  // (The removed ones with the NaN radius the step gives them: mark_removed_body().)
+  // (The removed ones with the NaN radius the step gives them: mark_removed_body().) Some of
+  // those seeds with one material for all (State::bodies_material, as a rebuild sets it).
   if (seed % 3 != 0) {
     for (std::uint32_t i = 0; i < n; ++i)
       s.bodies.push_back({s.p.radius[i], s.p.mass[i], s.p.inv_mass[i], s.p.inertia[i]});
     for (std::uint32_t i = 0; i < n; ++i)
       if (s.p.flags[i] & k_removed) mark_removed_body(s, i);
+    if (seed % 4 == 2) {
+      for (std::uint32_t i = 0; i < n; ++i) s.p.material[i] = 1;
+      s.bodies_material = 1;
+    }
   }
 
   const BigVector<Vec3> force0 = s.p.force, torque0 = s.p.torque;
