@@ -722,7 +722,7 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
   Vec3* torque = p.torque.data();
   // Collected or lost particles stay flagged until the next rebuild; most steps have none.
   const bool any_removed = s.removed_pending > 0;
-  const BodyRecord* bodies = s.bodies.size() == p.size() ? s.bodies.data() : nullptr;
+  const BodyRecord* bodies = bodies_in_use(s);
   Held* const held = pl.held.data();  // (PairList::held, read by the scan)
 #pragma omp parallel if (n > k_parallel_min)
   {
@@ -906,35 +906,32 @@ void pair_forces_block(const Model& m, State& s, std::vector<ContactResult>* out
         const __m128i fl = _mm_maskz_loadu_epi8(live, reinterpret_cast<const char*>(held + k));
         const auto memory = static_cast<__mmask8>(_mm_test_epi8_mask(fl, fl));
         __mmask8 keep = live & (memory | static_cast<__mmask8>(~far));
-        if (any_removed && bodies != nullptr) {
-          // A removed particle's radius is NaN in its BodyRecord (State::bodies), so is the
-          // reach of each of its pairs: those lanes are cleared, here in candidate order as
-          // below. (Their test was the flags of both particles, lane by lane: on the 1.8 m
-          // screen slice, where some particle leaves nearly every step, 1.5 ns a
-          // particle-step, against 0.2 at 0.3 m.) A lane cleared that had no memory changes
-          // nothing: its history and deferred slot are zero already.
-          const __mmask8 gone = keep & _mm512_cmp_pd_mask(reach, reach, _CMP_UNORD_Q);
-          if (gone != 0) {
-            alignas(32) std::uint32_t li[8], lj[8];
-            _mm256_store_si256(reinterpret_cast<__m256i*>(li), iv);
-            _mm256_store_si256(reinterpret_cast<__m256i*>(lj), jv);
-            for (unsigned rest = gone; rest != 0; rest &= rest - 1) {
-              const int l = __builtin_ctz(rest);
-              clear_pair(pl, li[l], lj[l], k + static_cast<std::uint32_t>(l), end, out);
-            }
-            keep = static_cast<__mmask8>(keep & ~gone);
-          }
-        } else if (any_removed) {
+        if (any_removed) {
+          // The kept lanes with a removed particle, cleared in candidate order. With
+          // BodyRecords a removed particle's radius is NaN there (State::bodies), so is the
+          // reach of each of its pairs: one compare finds them. (The flags of both particles,
+          // lane by lane, which is what is left without them, cost 1.5 ns a particle-step on
+          // the 1.8 m screen slice, where some particle leaves nearly every step, against 0.2
+          // at 0.3 m.) A lane cleared that had no memory changes nothing: its history and
+          // deferred slot are zero already.
           alignas(32) std::uint32_t li[8], lj[8];
           _mm256_store_si256(reinterpret_cast<__m256i*>(li), iv);
           _mm256_store_si256(reinterpret_cast<__m256i*>(lj), jv);
-          for (unsigned rest = keep; rest != 0; rest &= rest - 1) {
-            const int l = __builtin_ctz(rest);
-            if ((pflags[li[l]] | pflags[lj[l]]) & k_removed) {
-              clear_pair(pl, li[l], lj[l], k + static_cast<std::uint32_t>(l), end, out);
-              keep = static_cast<__mmask8>(keep & ~(1u << l));
+          __mmask8 gone = 0;
+          if (bodies != nullptr) {
+            gone = keep & _mm512_cmp_pd_mask(reach, reach, _CMP_UNORD_Q);
+          } else {
+            for (unsigned rest = keep; rest != 0; rest &= rest - 1) {
+              const int l = __builtin_ctz(rest);
+              if ((pflags[li[l]] | pflags[lj[l]]) & k_removed)
+                gone = static_cast<__mmask8>(gone | (1u << l));
             }
           }
+          for (unsigned rest = gone; rest != 0; rest &= rest - 1) {
+            const int l = __builtin_ctz(rest);
+            clear_pair(pl, li[l], lj[l], k + static_cast<std::uint32_t>(l), end, out);
+          }
+          keep = static_cast<__mmask8>(keep & ~gone);
         }
         _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.pair + count),
                             _mm256_maskz_compress_epi32(keep, kv));
@@ -1078,7 +1075,7 @@ class WallBlocks {
         mesh0_(m.mesh_first(0)),
         cyl0_(m.cyl0()),
         nmat_(static_cast<std::uint32_t>(m.nmat())),
-        bodies_(s.bodies.size() == s.p.size() ? s.bodies.data() : nullptr),
+        bodies_(bodies_in_use(s)),
         force_(s.p.force.data()),
         torque_(s.p.torque.data()),
         held_(s.walls.held.data()) {}

@@ -216,10 +216,16 @@ struct State {
   int bodies_material = -1;
 };
 
+// The BodyRecords where they are in use (as many as the particles: none inserted since the
+// rebuild), else null.
+inline const BodyRecord* bodies_in_use(const State& s) {
+  return s.bodies.size() == s.p.size() ? s.bodies.data() : nullptr;
+}
+
 // Particle i's BodyRecord marked removed (a NaN radius, State::bodies), where the records are
-// in use (as many as the particles: none inserted since the rebuild).
+// in use.
 inline void mark_removed_body(State& s, std::size_t i) {
-  if (s.bodies.size() == s.p.size()) s.bodies[i].radius = std::numeric_limits<double>::quiet_NaN();
+  if (bodies_in_use(s) != nullptr) s.bodies[i].radius = std::numeric_limits<double>::quiet_NaN();
 }
 
 }  // namespace pdem
