@@ -111,6 +111,18 @@ nlohmann::json screen_kpis(const std::filesystem::path& dir, std::string* warnin
   }
   if (!run.contains("screen"))
     throw std::runtime_error((dir / "run.json").string() + ": not a roller-screen run");
+  // A folder still "running" is a run that goes on or was killed: its tables hold the bins it
+  // finished (they and run.json are rewritten together at each bin).
+  const std::string status = run.value("status", std::string("?"));
+  if (status == "failed")
+    throw std::runtime_error((dir / "run.json").string() + ": the run failed (" +
+                             run.value("error", std::string("no reason recorded")) + ")");
+  if (run.value("simulated_time", 0.0) < run.value("streams_interval", 0.5))
+    throw std::runtime_error((dir / "run.json").string() + ": the run (" + status +
+                             ") has not finished its first time bin");
+  if (status != "complete" && warning)
+    *warning = fmt::format("the run is {} at {:.4g} s of {:.4g} s: indices over what it did",
+                           status, run.value("simulated_time", 0.0), run.value("duration", 0.0));
   const auto& sc = run["screen"];
   Flows f;
   f.bin = run.value("streams_interval", 0.5);
@@ -171,13 +183,16 @@ nlohmann::json screen_kpis(const std::filesystem::path& dir, std::string* warnin
   const double scale = sc["width_m"].get<double>() / sc["simulated_width_m"].get<double>();
   const double feed_tph = sc["feed_tph"];
   nlohmann::json j;
+  j["run_status"] = status;  // "complete", or how a partial run stopped
   j["window"] = {{"start_s", static_cast<double>(b0) * f.bin},
                  {"end_s", static_cast<double>(f.nbin) * f.bin},
                  {"method", method},
                  {"steady", sw.steady},
                  {"bin_s", f.bin}};
   if (f.nbin == 0 || b0 >= f.nbin) {
-    if (warning) *warning = "the run is too short for any stream statistics";
+    if (warning)
+      *warning += std::string(warning->empty() ? "" : "; ") +
+                  "the run is too short for any stream statistics";
     j["window"]["steady"] = false;
     write_file_atomic(dir / "kpis.json", j.dump(2) + "\n");
     return j;
@@ -282,9 +297,10 @@ nlohmann::json screen_kpis(const std::filesystem::path& dir, std::string* warnin
   write_file_atomic(dir / "partition.csv", csv);
   write_file_atomic(dir / "kpis.json", j.dump(2) + "\n");
   if (warning && !j["window"]["steady"].get<bool>())
-    *warning = "the screen did not reach steady state (" +
-               j["window"]["method"].get<std::string>() +
-               "): indices are over the last part of the run only";
+    *warning += std::string(warning->empty() ? "" : "; ") +
+                "the screen did not reach steady state (" +
+                j["window"]["method"].get<std::string>() +
+                "): indices are over the last part of the run only";
   return j;
 }
 

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "analysis/pile.hpp"
+#include "cli/cli_checks.hpp"
 #include "geometry/mesh.hpp"
 #include "io/atomic_file.hpp"
 #include "io/case_error.hpp"
@@ -134,14 +135,14 @@ class Calibrate final : public CalibrateCommand {
                      "material set (default: the rigs' own, "
                      "data/materials.toml)")
         ->check(CLI::ExistingFile);
-    cmd_->add_option("--threads", threads_, "OpenMP threads")->check(CLI::PositiveNumber);
+    cmd_->add_option("--threads", threads_, "OpenMP threads")->check(pdem::cli::positive);
     cmd_->add_option("--set", sets_,
                      "KEY=VALUE override applied to every rig's case (as `run --set`), e.g. "
                      "contact.jkr_rolling_load=\"net\"")
         ->take_all();
     cmd_->add_option("--mill-speeds", mill_speeds_,
                      "the tumbling mill's speeds, rpm (default: 40 54, the laboratory's)")
-        ->check(CLI::PositiveNumber);
+        ->check(pdem::cli::positive);
     cmd_->add_option("--cases", cases_, "folder of the rig case files")
         ->check(CLI::ExistingDirectory);
     cmd_->add_option("--targets", targets_, "laboratory values (calibration_targets.csv)")
@@ -158,9 +159,9 @@ class Calibrate final : public CalibrateCommand {
                      "both; with --fit JKR when a surface energy is fitted)")
         ->check(CLI::IsMember(k_sets));
     cmd_->add_option("--max-evals", max_evals_, "with --fit: most rig runs (default 15)")
-        ->check(CLI::PositiveNumber);
+        ->check(pdem::cli::positive);
     cmd_->add_option("--xtol", xtol_, "with --fit: relative tolerance on the parameters (0.02)")
-        ->check(CLI::PositiveNumber);
+        ->check(pdem::cli::positive);
   }
   bool parsed() const override { return cmd_->parsed(); }
 

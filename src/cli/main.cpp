@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "cli/calibrate_command.hpp"
+#include "cli/cli_checks.hpp"
 #include "cli/doe_command.hpp"
 #include "cli/screen_output.hpp"
 #include "cli/study_command.hpp"
@@ -28,7 +29,7 @@ int main(int argc, char** argv) {
   run->add_option("case", case_path, "case file (TOML)")->required()->check(CLI::ExistingFile);
   run->add_option("--out", out_dir, "output folder (default out/<case name>)");
   run->add_option("--threads", threads, "OpenMP threads (results are identical for any count)")
-      ->check(CLI::PositiveNumber);
+      ->check(pdem::cli::positive);
   run->add_option("--set", sets, "override a case key, e.g. --set simulation.dt=1e-7")->take_all();
   run->add_flag("--quiet,-q", quiet, "no progress line");
 
@@ -53,7 +54,7 @@ int main(int argc, char** argv) {
   const auto study = pdem::add_study_commands(app);  // doe plan/run/collect, optimize, compare
   const auto calibrate = pdem::add_calibrate_command(app);
 
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = pdem::cli::parse(app, argc, argv); rc >= 0) return rc;
   if (study->parsed()) return study->run();
   if (calibrate->parsed()) return calibrate->run();
   if (doe->parsed()) return doe->run();

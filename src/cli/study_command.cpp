@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "analysis/doe.hpp"
+#include "cli/cli_checks.hpp"
 #include "io/case_error.hpp"
 #include "report/report.hpp"
 #include "study/cluster.hpp"
@@ -27,10 +28,10 @@ class StudyCommandsImpl final : public StudyCommands {
     for (CLI::App* c : {plan_, run_, collect_}) study_options(c);
     plan_->add_flag("--quiet,-q", quiet_, "print only where the files went");
     run_->add_option("--jobs,-j", jobs_, "runs at once on this machine (per MPI rank)")
-        ->check(CLI::PositiveNumber);
+        ->check(pdem::cli::positive);
     run_->add_option("--threads", threads_,
                      "threads of each run (default: the usable cores / jobs, at least 1)")
-        ->check(CLI::PositiveNumber);
+        ->check(pdem::cli::positive);
     run_->add_option("--only", only_, "run only these std orders, e.g. 7 or 1,4,9-12");
     for (CLI::App* c : {run_, collect_})
       c->add_flag("--analyze", analyze_,
@@ -57,9 +58,9 @@ class StudyCommandsImpl final : public StudyCommands {
     optimize_->add_flag("--direct", opt_.direct,
                         "simulate at the points the search asks for instead of using the models");
     optimize_->add_option("--max-evals", opt_.max_evals, "--direct: at most this many simulations")
-        ->check(CLI::PositiveNumber);
+        ->check(pdem::cli::positive);
     optimize_->add_option("--threads", opt_.threads, "--direct: threads of each simulation")
-        ->check(CLI::PositiveNumber);
+        ->check(pdem::cli::positive);
 
     compare_ = app.add_subcommand(
         "compare", "run or read several cases or run folders; their indices side by side");
@@ -70,9 +71,9 @@ class StudyCommandsImpl final : public StudyCommands {
     compare_->add_option("--set", cmp_.sets, "override a key of every case run")->take_all();
     compare_->add_option("--key", cmp_.keys, "rows to compare (response keys; default every index)")
         ->take_all();
-    compare_->add_option("--jobs,-j", cmp_.jobs, "cases run at once")->check(CLI::PositiveNumber);
+    compare_->add_option("--jobs,-j", cmp_.jobs, "cases run at once")->check(pdem::cli::positive);
     compare_->add_option("--threads", cmp_.threads, "threads of each case run")
-        ->check(CLI::PositiveNumber);
+        ->check(pdem::cli::positive);
     compare_->add_flag("--rerun", cmp_.rerun, "run the cases even when finished folders exist");
   }
 

@@ -4,17 +4,29 @@
 
 #include <fstream>
 #include <stdexcept>
+#include <system_error>
 
 namespace pdem {
 
 void write_file_atomic(const std::filesystem::path& path, const std::string& text) {
-  const std::filesystem::path tmp = path.string() + ".tmp" + std::to_string(getpid());
-  {
+  namespace fs = std::filesystem;
+  const fs::path tmp = path.string() + ".tmp" + std::to_string(getpid());
+  std::error_code ec;
+  if (path.has_parent_path()) fs::create_directories(path.parent_path(), ec);
+  bool ok = !ec;
+  if (ok) {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     out << text;
-    if (!out) throw std::runtime_error(tmp.string() + ": cannot write");
+    out.flush();
+    ok = static_cast<bool>(out);
   }
-  std::filesystem::rename(tmp, path);
+  if (ok) fs::rename(tmp, path, ec);
+  if (!ok || ec) {
+    fs::remove(tmp, ec);  // no stray temporary file; the old version, if any, stays whole
+    throw std::runtime_error("cannot write " + path.string() +
+                             " (a full disk, a missing permission, or a file where a folder "
+                             "should be)");
+  }
 }
 
 }  // namespace pdem

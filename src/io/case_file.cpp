@@ -10,6 +10,7 @@
 #include <map>
 #include <sstream>
 
+#include "core/wall_contacts.hpp"
 #include "io/case_scene.hpp"
 #include "io/toml_reader.hpp"
 #include "machines/roller_screen.hpp"
@@ -17,6 +18,11 @@
 
 namespace pdem {
 namespace {
+
+// What `run`, `kpis` and `report` write in a run's folder themselves.
+constexpr const char* k_run_files[] = {
+    "run.json", "classes.csv", "collected.csv", "performance.csv", "particles.pvd", "walls.pvd",
+    "vtk",      "kpis.json",   "partition.csv", "report.html",     "charts.json"};
 
 std::string fnv1a_hex(const std::string& bytes) {
   std::uint64_t h = 1469598103934665603ull;
@@ -93,8 +99,13 @@ void apply_override(toml::table& root, const std::string& text) {
   try {
     parsed = toml::parse("v = " + value, std::string_view(where));
   } catch (const toml::parse_error&) {
-    parsed = toml::table{};
-    parsed.insert("v", value);  // a bare word is a string
+    // A bare word is a string; quoted here so that its node, too, says it came from --set.
+    std::string quoted;
+    for (const char ch : value) {
+      if (ch == '"' || ch == '\\') quoted += '\\';
+      if (static_cast<unsigned char>(ch) >= 0x20) quoted += ch;
+    }
+    parsed = toml::parse("v = \"" + quoted + "\"", std::string_view(where));
   }
   set_path(root, text.substr(0, eq), std::move(*parsed.get("v")), where, 0);
 }
@@ -122,19 +133,27 @@ toml::table parse_toml_file(const std::string& path, std::string& hashed) {
 }
 
 // A case and the chain of cases it `extends`, merged: the base first, each child on top.
-toml::table load_document(const std::string& path, std::string& hashed, int depth) {
+toml::table load_document(const std::string& path, std::string& hashed,
+                          std::vector<std::filesystem::path>& chain) {
   toml::table doc = parse_toml_file(path, hashed);
   const toml::node* ext = doc.get("extends");
   if (!ext) return doc;
   const auto line = static_cast<int>(ext->source().begin.line);
   if (!ext->is_string())
     throw CaseError(path, line, "extends", "must be the path of a base case file");
-  if (depth > 8) throw CaseError(path, line, "extends", "cases extend each other in a loop");
   const auto base_path = std::filesystem::path(path).parent_path() / *ext->value<std::string>();
   if (!std::filesystem::exists(base_path))
     throw CaseError(path, line, "extends", "base case not found: " + base_path.string(),
                     "paths are relative to this case file");
-  toml::table base = load_document(base_path.string(), hashed, depth + 1);
+  chain.push_back(std::filesystem::weakly_canonical(path));
+  const auto base_id = std::filesystem::weakly_canonical(base_path);
+  if (std::find(chain.begin(), chain.end(), base_id) != chain.end()) {
+    std::string loop;
+    for (const auto& f : chain) loop += f.filename().string() + " -> ";
+    throw CaseError(path, line, "extends",
+                    "cases extend each other in a loop: " + loop + base_id.filename().string());
+  }
+  toml::table base = load_document(base_path.string(), hashed, chain);
   doc.erase("extends");
   merge_into(base, doc);
   return base;
@@ -177,6 +196,65 @@ struct MaterialUse {
   int line;
   std::string key;
 };
+
+// Placed particles that start deep in each other or in a wall would be thrown at the speed their
+// overlap's energy gives (a 4 mm overlap launches a pellet out of the domain; coincident centres
+// give NaN): refuse overlaps beyond a twentieth of the smaller radius, several times what a
+// resting bed's weight presses (a settled pellet's overlap is well under 1 % of its radius).
+void check_placed_overlaps(const Model& m, const std::vector<ParticleInit>& ps,
+                           const std::vector<MaterialUse>& uses) {
+  constexpr double k_limit = 0.05;
+  auto where = [&](std::size_t i) {
+    std::string key = uses[i].key;
+    const auto dot = key.rfind('.');
+    if (dot != std::string::npos) key = key.substr(0, dot) + ".position";
+    return std::pair{uses[i], key};
+  };
+  std::vector<std::size_t> order(ps.size());
+  for (std::size_t i = 0; i < ps.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return ps[a].pos.x < ps[b].pos.x || (ps[a].pos.x == ps[b].pos.x && a < b);
+  });
+  double rmax = 0.0;
+  for (const auto& p : ps) rmax = std::max(rmax, p.radius);
+  for (std::size_t a = 0; a < order.size(); ++a)
+    for (std::size_t b = a + 1; b < order.size(); ++b) {
+      const ParticleInit &p = ps[order[a]], &q = ps[order[b]];
+      if (q.pos.x - p.pos.x > p.radius + rmax) break;
+      const double overlap = p.radius + q.radius - norm(q.pos - p.pos);
+      if (overlap > k_limit * std::min(p.radius, q.radius)) {
+        const std::size_t i = std::min(order[a], order[b]), j = std::max(order[a], order[b]);
+        const auto [use, key] = where(j);
+        throw CaseError(use.file, use.line, key,
+                        fmt::format("particles {} and {} overlap by {:.3g} m ({:.0f} % of the "
+                                    "smaller radius)",
+                                    i, j, overlap, 100.0 * overlap / std::min(p.radius, q.radius)),
+                        "move them apart: they would start by throwing each other away");
+      }
+    }
+  State s;
+  pose_meshes(m, s);
+  const std::uint32_t nel = m.wall_elements();
+  auto wall_name = [&](std::uint32_t e) {
+    if (e < m.rect0()) return fmt::format("plane {}", e);
+    if (e < m.box0()) return fmt::format("rectangle {}", e - m.rect0());
+    if (e < m.cyl0()) return fmt::format("box {}", e - m.box0());
+    if (e < m.mesh_first(0)) return fmt::format("cylinder {}", e - m.cyl0());
+    return fmt::format("mesh \"{}\"", m.meshes[mesh_of(m, e)].name);
+  };
+  for (std::size_t i = 0; i < ps.size(); ++i)
+    for (std::uint32_t e = 0; e < nel; ++e) {
+      const double overlap = ps[i].radius - element_distance(m, s, e, ps[i].pos);
+      if (overlap > k_limit * ps[i].radius) {
+        const auto [use, key] = where(i);
+        throw CaseError(use.file, use.line, key,
+                        fmt::format("particle {} starts {:.3g} m deep in the {} ({:.0f} % of its "
+                                    "radius)",
+                                    i, overlap, wall_name(e), 100.0 * overlap / ps[i].radius),
+                        "move it clear of the wall");
+      }
+    }
+}
 
 // A material set's [[material]] and [[interaction]] blocks into a case that has none of its own
 // (the file's text joins the case hash).
@@ -235,7 +313,8 @@ double jkr_dashpot_step(const Model& m, const std::vector<double>& rmin_of,
 
 Case load_case(const std::string& path, const std::vector<std::string>& overrides) {
   std::string hashed;
-  toml::table doc = load_document(path, hashed, 0);
+  std::vector<std::filesystem::path> chain;
+  toml::table doc = load_document(path, hashed, chain);
 
   Case c;
   Model& m = c.model;
@@ -296,7 +375,7 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
   // [simulation]
   static const toml::table empty;
   const toml::table* sim_t = root.table("simulation");
-  if (!sim_t) root.fail("", "missing [simulation] table", "add [simulation] with duration and dt");
+  if (!sim_t) root.missing_table("simulation", "add [simulation] with duration and dt");
   TomlReader sim(*sim_t, "simulation", path);
   m.duration = sim.positive("duration");
   m.gravity = sim.vec3("gravity", Vec3{0.0, 0.0, -9.81});
@@ -323,8 +402,7 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
   static const toml::table default_domain =
       toml::table{{"min", toml::array{-1.0, -1.0, -1.0}}, {"max", toml::array{1.0, 1.0, 1.0}}};
   const toml::table* dom_t = screen ? &default_domain : root.table("domain");
-  if (!dom_t)
-    root.fail("", "missing [domain] table", "add [domain] with min = [...] and max = [...]");
+  if (!dom_t) root.missing_table("domain", "add [domain] with min = [...] and max = [...]");
   TomlReader dom(*dom_t, "domain", path);
   m.domain_min = dom.vec3("min");
   m.domain_max = dom.vec3("max");
@@ -346,7 +424,7 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
   std::map<std::string, std::uint16_t> mat_index;
   for_each_entry(root, "material", path, [&](TomlReader& r, std::size_t) {
     Material mat;
-    mat.name = r.string("name");
+    mat.name = r.name("name");
     if (mat_index.count(mat.name)) r.fail("name", "material \"" + mat.name + "\" is defined twice");
     mat.density = r.positive("density");
     mat.poisson = r.number("poisson");
@@ -481,14 +559,14 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
   // [output]
   const toml::table* out_t = root.table("output");
   TomlReader out(out_t ? *out_t : empty, "output", path);
-  m.output.particles_csv = out.string("particles_csv", "");
+  m.output.particles_csv = out.file_name("particles_csv", "");
   m.output.particles_interval = out.positive("particles_interval", 0.0, true);
   if (!m.output.particles_csv.empty() && m.output.particles_interval <= 0.0)
     out.fail("particles_interval", "particles_csv needs particles_interval > 0 (s)");
-  m.output.streams_csv = out.string("streams_csv", "streams.csv");
+  m.output.streams_csv = out.file_name("streams_csv", "streams.csv");
   m.output.streams_interval = out.positive("streams_interval", 0.5);
   m.output.vtk_interval = out.positive("vtk_interval", 0.0, true);
-  m.output.mesh_forces_csv = out.string("mesh_forces_csv", "");
+  m.output.mesh_forces_csv = out.file_name("mesh_forces_csv", "");
   m.output.mesh_forces_interval = out.positive("mesh_forces_interval", 0.0, true);
   if (!m.output.mesh_forces_csv.empty()) {
     if (m.output.mesh_forces_interval <= 0.0)
@@ -496,6 +574,24 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
     if (m.meshes.empty())
       out.fail("mesh_forces_csv", "the case has no mesh wall whose force it could record");
     m.record_mesh_forces = true;
+  }
+  {  // Two outputs in one file would lose one of them without a word.
+    const std::pair<const char*, const std::string*> named[] = {
+        {"particles_csv", &m.output.particles_csv},
+        {"streams_csv", &m.output.streams_csv},
+        {"mesh_forces_csv", &m.output.mesh_forces_csv}};
+    for (std::size_t a = 0; a < std::size(named); ++a) {
+      const std::string& v = *named[a].second;
+      if (v.empty()) continue;
+      for (const char* own : k_run_files)
+        if (v == own || v.rfind(std::string(own) + "/", 0) == 0)
+          out.fail(named[a].first, fmt::format("\"{}\" is a file the run writes itself", v),
+                   "choose another name");
+      for (std::size_t b = 0; b < a; ++b)
+        if (v == *named[b].second)
+          out.fail(named[a].first, fmt::format("\"{}\" is also output.{}", v, named[b].first),
+                   "give each output its own file");
+    }
   }
   out.finish();
   root.finish();
@@ -578,6 +674,17 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
       c.dt_rule = "jkr_dashpots";
     }
   }
+  // A run counts its steps in 64 bits and reports at most ~10^6 of them a second: a count past
+  // 10^12 (weeks of computing) is a unit typed wrong, not a run.
+  if (const double steps = m.duration / m.dt; !(steps <= 1e12)) {
+    const bool dt_given = dt_explicit > 0.0;
+    throw CaseError(path, dt_given ? sim.line_of("dt") : sim.line_of("duration"),
+                    dt_given ? "simulation.dt" : "simulation.duration",
+                    fmt::format("duration {:.4g} s at dt = {:.4g} s is {:.3g} steps, more than "
+                                "the 10^12 a run can take",
+                                m.duration, m.dt, steps),
+                    "check the units: both are in seconds");
+  }
   m.skin = skin_given > 0.0 ? skin_given : 0.2 * (rmin > 0.0 ? rmin : 1e-3);
   m.skin = std::max(m.skin, 1.2 * max_attached_gap(m, rmax));
   m.skin_steps = skin_steps;
@@ -597,6 +704,7 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
     } else if (m.periodic[a]) {  // fast particles' shares must not reach their own image
       m.skin_cap = std::min(m.skin_cap, std::max(0.5 * m.skin, 0.25 * m.period(a) - rmax));
     }
+  check_placed_overlaps(m, c.particles, particle_mats);
   return c;
 }
 

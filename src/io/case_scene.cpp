@@ -2,7 +2,10 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <numbers>
+#include <vector>
 
 #include "scene/size_distribution.hpp"
 
@@ -63,12 +66,20 @@ std::uint16_t material_ref(const CaseContext& c, TomlReader& r, const std::strin
 }
 
 std::filesystem::path resolve_data(const CaseContext& c, TomlReader& r, const std::string& key) {
-  const std::filesystem::path name = r.string(key);
+  namespace fs = std::filesystem;
+  const fs::path name = r.string(key);
   if (name.is_absolute()) {
-    if (std::filesystem::exists(name)) return name;
+    if (fs::exists(name)) return name;
   } else {
-    for (const auto& base : {c.dir, c.dir / "data", c.dir / ".." / "data"})
-      if (std::filesystem::exists(base / name)) return base / name;
+    // A value inherited through `extends` is relative to the file that wrote it; then the case.
+    std::vector<fs::path> dirs;
+    const std::string from = source_file(*r.node(key), "");
+    if (!from.empty() && from.rfind("--set", 0) != 0 && fs::is_regular_file(from))
+      dirs.push_back(fs::path(from).parent_path());
+    if (dirs.empty() || dirs.front() != c.dir) dirs.push_back(c.dir);
+    for (const fs::path& dir : dirs)
+      for (const auto& base : {dir, dir / "data", dir / ".." / "data"})
+        if (fs::exists(base / name)) return base / name;
   }
   r.fail(key, "file not found: " + name.string(),
          "paths are relative to the case file, or to a data/ folder beside it or above it");
@@ -161,7 +172,7 @@ std::uint16_t read_wall(const CaseContext& c, TomlReader& r) {
     } catch (const std::exception& e) {
       r.fail("file", e.what());
     }
-    w.name = r.string("name", file.stem().string());
+    w.name = r.name("name", file.stem().string());
     w.motion.velocity = r.vec3("velocity", Vec3{});
     w.motion.axis_point = r.vec3("rotation_point", Vec3{});
     if (r.has("rotation_axis")) w.motion.axis = unit(r, "rotation_axis");
@@ -244,7 +255,7 @@ std::vector<SizeClass> read_size_distribution(const CaseContext& c, TomlReader& 
 void read_factory(const CaseContext& c, TomlReader& r, std::size_t index) {
   Model& m = *c.model;
   Factory f;
-  f.name = r.string("name", fmt::format("factory{}", index));
+  f.name = r.name("name", fmt::format("factory{}", index));
   f.material = material_ref(c, r, "material");
   f.box_min = r.vec3("box_min");
   f.box_max = r.vec3("box_max");
@@ -257,7 +268,15 @@ void read_factory(const CaseContext& c, TomlReader& r, std::size_t index) {
   if (f.stop <= f.start) r.fail("stop", "must be later than start");
   f.interval = r.positive("interval", 0.01);
   f.velocity = r.vec3("velocity", Vec3{});
-  f.max_attempts = static_cast<int>(r.integer("max_attempts", 60));
+  const std::uint64_t attempts = r.integer("max_attempts", 60);
+  if (attempts < 1 || attempts > 100000)
+    r.fail("max_attempts", fmt::format("{} is not in 1 to 100000", attempts),
+           "a full box is retried at the next batch anyway; 60 is the default");
+  f.max_attempts = static_cast<int>(attempts);
+  for (int a = 0; a < 3; ++a)
+    if (f.box_max[a] < m.domain_min[a] || f.box_min[a] > m.domain_max[a])
+      r.fail("box_min", "the factory's box lies wholly outside the domain",
+             "its particles would be lost as soon as they are made");
   f.seed = m.seed * 0x9E3779B97F4A7C15ull + 0x632BE59BD9B4E019ull * (index + 1);
 
   const toml::table* sd = r.table("size_distribution");
@@ -267,6 +286,28 @@ void read_factory(const CaseContext& c, TomlReader& r, std::size_t index) {
   TomlReader d(*sd, r.key_path("size_distribution"), r.file());
   f.classes = read_size_distribution(c, d);
   d.finish();
+  double dmax = 0.0, per_volume = 0.0;  // particles per m^3 of solid
+  for (const auto& cl : f.classes) {
+    dmax = std::max(dmax, cl.diameter);
+    per_volume +=
+        cl.mass_fraction / (std::numbers::pi / 6.0 * cl.diameter * cl.diameter * cl.diameter);
+  }
+  for (int a = 0; a < 3; ++a)
+    if (f.box_max[a] - f.box_min[a] < dmax)
+      r.fail("box_max",
+             fmt::format("the box is {:.4g} m across along axis {}, less than its largest "
+                         "particle ({:.4g} m): particles would stick out of it",
+                         f.box_max[a] - f.box_min[a], a, dmax),
+             "widen the box");
+  // Particles over the run against what a machine holds: at ~1 kB a particle with its contacts,
+  // 10^8 is a hundred gigabytes.
+  const double count = f.mass_rate * (std::min(f.stop, m.duration) - f.start) /
+                       m.materials[f.material].density * per_volume;
+  if (count > 1e8)
+    r.fail("mass_rate",
+           fmt::format("the factory would make ~{:.3g} particles over the run (~{:.0f} GB)", count,
+                       count * 1e3 / 1e9),
+           "check the units: mass_rate is in kg/s");
   f.class_offset = static_cast<std::int32_t>(m.classes.size());
   m.classes.insert(m.classes.end(), f.classes.begin(), f.classes.end());
   m.factories.push_back(std::move(f));
@@ -274,7 +315,7 @@ void read_factory(const CaseContext& c, TomlReader& r, std::size_t index) {
 
 void read_sink(const CaseContext& c, TomlReader& r) {
   Sink s;
-  s.name = r.string("name");
+  s.name = r.name("name");
   for (const auto& o : c.model->sinks)
     if (o.name == s.name) r.fail("name", "sink \"" + s.name + "\" is defined twice");
   SinkBox b{r.vec3("box_min"), r.vec3("box_max")};

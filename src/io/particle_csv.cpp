@@ -3,16 +3,21 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <numeric>
+#include <filesystem>
 #include <stdexcept>
 #include <vector>
 
 namespace pdem {
 
 ParticleCsv::ParticleCsv(const std::string& path) : path_(path) {
-  f_ = std::fopen(path.c_str(), "w");
+  std::error_code ec;
+  if (const std::filesystem::path dir = std::filesystem::path(path).parent_path(); !dir.empty())
+    std::filesystem::create_directories(dir, ec);
+  f_ = ec ? nullptr : std::fopen(path.c_str(), "w");
   if (!f_) throw std::runtime_error("cannot write " + path);
-  fmt::print(f_, "t,id,x,y,z,vx,vy,vz,wx,wy,wz,fx,fy,fz,tx,ty,tz,radius\n");
+  if (std::fputs("t,id,x,y,z,vx,vy,vz,wx,wy,wz,fx,fy,fz,tx,ty,tz,radius\n", f_) < 0 ||
+      std::fflush(f_) != 0)
+    throw std::runtime_error("cannot write " + path);
 }
 
 ParticleCsv::~ParticleCsv() {
@@ -21,8 +26,12 @@ ParticleCsv::~ParticleCsv() {
 
 void ParticleCsv::write(const State& s) {
   const Particles& p = s.p;
-  std::vector<std::uint32_t> order(p.size());
-  std::iota(order.begin(), order.end(), 0u);
+  // The particles in the domain: a sink's or the domain's removed ones wait in the arrays for
+  // the next rebuild, frozen where they left.
+  std::vector<std::uint32_t> order;
+  order.reserve(p.size());
+  for (std::uint32_t i = 0; i < p.size(); ++i)
+    if (!(p.flags[i] & k_removed)) order.push_back(i);
   std::sort(order.begin(), order.end(), [&](auto a, auto b) { return p.id[a] < p.id[b]; });
   fmt::memory_buffer buf;
   for (auto k : order) {
@@ -33,8 +42,8 @@ void ParticleCsv::write(const State& s) {
                    s.time, p.id[k], x.x, x.y, x.z, v.x, v.y, v.z, w.x, w.y, w.z, f.x, f.y, f.z, t.x,
                    t.y, t.z, p.radius[k]);
   }
-  std::fwrite(buf.data(), 1, buf.size(), f_);
-  std::fflush(f_);
+  if (std::fwrite(buf.data(), 1, buf.size(), f_) != buf.size() || std::fflush(f_) != 0)
+    throw std::runtime_error("cannot write " + path_ + " (disk full?)");
 }
 
 }  // namespace pdem

@@ -62,7 +62,10 @@ std::string classes_csv(const Model& m, const State& s) {
 std::string streams_csv(const Model& m, const State& s) {
   std::string t = "t_start,t_end,sink,class,diameter_mm,mass_kg,count\n";
   const double w = m.output.streams_interval;
-  const std::size_t nbin = static_cast<std::size_t>(std::ceil(s.time / w - 1e-9));
+  // At least one bin, however long the interval against the run (a run shorter than a
+  // billionth of its interval would round to none).
+  const std::size_t nbin =
+      std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(s.time / w - 1e-9)));
   const std::size_t ncls = m.classes.size() + 1;  // last column: particles without a class
   for (std::size_t k = 0; k < m.sinks.size(); ++k) {
     std::vector<double> kg(nbin * ncls, 0.0);
@@ -238,29 +241,14 @@ nlohmann::json run_json(const Case& c, const State& s, const RunSummary& r, int 
   return j;
 }
 
-}  // namespace
-
-RunSummary run_case(const Case& c, const RunOptions& opt) {
+// The time loop of run_case(), with its outputs.
+void run_steps(const Case& c, const RunOptions& opt, State& s, RunSummary& r, int threads) {
   const Model& m = c.model;
-  if (opt.threads > 0) omp_set_num_threads(opt.threads);
-  const int threads = omp_get_max_threads();
   namespace fs = std::filesystem;
   const fs::path out(opt.out_dir);
-  fs::create_directories(out);
-
-  State s;
-  for (const auto& pi : c.particles) add_particle(m, s, pi);
-  initialize(m, s);
-
-  RunSummary r;
-  write_file_atomic(out / "run.json", run_json(c, s, r, threads, "running").dump(2) + "\n");
   std::unique_ptr<ParticleCsv> csv;
   if (!m.output.particles_csv.empty())
     csv = std::make_unique<ParticleCsv>((out / m.output.particles_csv).string());
-
-  g_stop = 0;
-  auto old_int = std::signal(SIGINT, on_signal);
-  auto old_term = std::signal(SIGTERM, on_signal);
 
   const std::int64_t nsteps = static_cast<std::int64_t>(std::ceil(m.duration / m.dt - 1e-9));
   std::int64_t out_k = 0;  // index of the next particle output
@@ -320,13 +308,16 @@ RunSummary run_case(const Case& c, const RunOptions& opt) {
   maybe_vtk();
   maybe_mesh_forces(false);
   double next_streams = m.output.streams_interval;
-  auto write_tables = [&] {
+  // The tables, and run.json with them, so that a killed run's folder says how far it got and
+  // its tables and balance agree.
+  auto write_tables = [&](const char* status) {
     finish_step(m, s);
     if (!m.factories.empty()) write_file_atomic(out / "classes.csv", classes_csv(m, s));
     if (!m.sinks.empty()) {
       write_file_atomic(out / m.output.streams_csv, streams_csv(m, s));
       write_file_atomic(out / "collected.csv", collected_csv(m, s));
     }
+    write_file_atomic(out / "run.json", run_json(c, s, r, threads, status).dump(2) + "\n");
   };
 
   const bool tty = isatty(STDERR_FILENO) != 0;
@@ -362,7 +353,8 @@ RunSummary run_case(const Case& c, const RunOptions& opt) {
     maybe_vtk();
     maybe_mesh_forces(false);
     if (s.time + 0.5 * m.dt >= next_streams) {  // a finished time bin: tables on disk
-      write_tables();
+      r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      write_tables("running");
       maybe_mesh_forces(true);
       perf_row();
       next_streams += m.output.streams_interval;
@@ -385,14 +377,47 @@ RunSummary run_case(const Case& c, const RunOptions& opt) {
   if (!opt.quiet && tty && last_report != t0) fmt::print(stderr, "\n");
   r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.interrupted = g_stop != 0;
-  write_tables();
+  write_tables(r.interrupted ? "interrupted" : "complete");
   maybe_mesh_forces(true);
   perf_row();  // the end, unless a bin just ended there
+}
+
+}  // namespace
+
+RunSummary run_case(const Case& c, const RunOptions& opt) {
+  const Model& m = c.model;
+  if (opt.threads > 0) omp_set_num_threads(opt.threads);
+  const int threads = omp_get_max_threads();
+  namespace fs = std::filesystem;
+  const fs::path out(opt.out_dir);
+  if (std::error_code ec; !fs::create_directories(out, ec) && ec)
+    throw std::runtime_error("cannot make the output folder " + out.string() + ": " + ec.message());
+
+  State s;
+  for (const auto& pi : c.particles) add_particle(m, s, pi);
+  initialize(m, s);
+
+  RunSummary r;
+  write_file_atomic(out / "run.json", run_json(c, s, r, threads, "running").dump(2) + "\n");
+  g_stop = 0;
+  auto old_int = std::signal(SIGINT, on_signal);
+  auto old_term = std::signal(SIGTERM, on_signal);
+  try {
+    run_steps(c, opt, s, r, threads);
+  } catch (const std::exception& e) {
+    // The folder says the run failed and why (if it can still be written).
+    std::signal(SIGINT, old_int);
+    std::signal(SIGTERM, old_term);
+    try {
+      nlohmann::json j = run_json(c, s, r, threads, "failed");
+      j["error"] = e.what();
+      write_file_atomic(out / "run.json", j.dump(2) + "\n");
+    } catch (const std::exception&) {
+    }
+    throw;
+  }
   std::signal(SIGINT, old_int);
   std::signal(SIGTERM, old_term);
-  write_file_atomic(
-      out / "run.json",
-      run_json(c, s, r, threads, r.interrupted ? "interrupted" : "complete").dump(2) + "\n");
   return r;
 }
 

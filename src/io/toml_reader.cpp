@@ -1,7 +1,10 @@
 #include "io/toml_reader.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <vector>
 
 namespace pdem {
@@ -106,6 +109,30 @@ std::string TomlReader::string(const std::string& key, const std::string& fallba
   return has(key) ? string(key) : fallback;
 }
 
+std::string TomlReader::name(const std::string& key, std::optional<std::string> fallback) {
+  const std::string v = (!has(key) && fallback) ? *fallback : string(key);
+  if (v.empty()) fail(key, "must not be empty");
+  for (const char ch : v)
+    if (ch == ',' || ch == '"' || static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f)
+      fail(key, fmt::format("\"{}\" cannot name anything: the output tables would split it", v),
+           "use letters, digits, spaces, '-', '_' or '.'");
+  return v;
+}
+
+std::string TomlReader::file_name(const std::string& key, const std::string& fallback) {
+  const std::string v = string(key, fallback);
+  if (v.empty()) return v;
+  bool control = false;
+  for (const char ch : v) control = control || static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f;
+  const std::filesystem::path p(v);
+  bool up = false;
+  for (const auto& part : p) up = up || part == "..";
+  if (p.is_absolute() || up || control || !p.has_filename())
+    fail(key, fmt::format("\"{}\" is not a file inside the run's folder", v),
+         "give a relative name such as \"particles.csv\" (folders below the run's are made)");
+  return p.lexically_normal().string();
+}
+
 bool TomlReader::boolean(const std::string& key, bool fallback) {
   if (!has(key)) return fallback;
   const toml::node& n = require(key);
@@ -130,6 +157,8 @@ Vec3 TomlReader::vec3(const std::string& key) {
     const toml::node& e = *a->get(static_cast<std::size_t>(i));
     if (!e.is_number()) fail(key, "must be an array of three numbers", "write it as [x, y, z]");
     v[i] = *e.value<double>();
+    if (!std::isfinite(v[i]))
+      fail(key, fmt::format("must be three finite numbers; component {} is {}", i, v[i]));
   }
   return v;
 }
@@ -143,6 +172,17 @@ const toml::table* TomlReader::table(const std::string& key) {
   if (!n) return nullptr;
   if (!n->is_table()) fail(key, std::string("must be a table, found ") + type_name(*n));
   return n->as_table();
+}
+
+void TomlReader::missing_table(const std::string& key, const std::string& hint) const {
+  for (auto&& [k, v] : t_) {
+    const std::string present(k.str());
+    if (!known_.count(present) && edit_distance(present, key) <= 2)
+      throw CaseError(source_file(v, file_), static_cast<int>(k.source().begin.line),
+                      key_path(present), "unknown table [" + key_path(present) + "]",
+                      "did you mean [" + key_path(key) + "]?");
+  }
+  fail("", "missing [" + key_path(key) + "] table", hint);
 }
 
 const toml::array* TomlReader::array(const std::string& key) {

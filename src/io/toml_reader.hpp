@@ -34,10 +34,18 @@ class TomlReader {
   std::string string(const std::string& key);
   std::string string(const std::string& key, const std::string& fallback);
   bool boolean(const std::string& key, bool fallback);
+  // A name that the outputs write into CSV cells and JSON keys: not empty, without commas,
+  // quotes or control characters (the fallback, when the key is absent, is checked as well).
+  std::string name(const std::string& key, std::optional<std::string> fallback = {});
+  // A file inside the run's folder: a relative path without "..", no control characters.
+  std::string file_name(const std::string& key, const std::string& fallback);
   Vec3 vec3(const std::string& key);
   Vec3 vec3(const std::string& key, const Vec3& fallback);
   std::uint64_t integer(const std::string& key, std::uint64_t fallback);
   const toml::table* table(const std::string& key);
+  // Throws for a required table that is absent: naming a present near miss ([simulaton]) when
+  // there is one, else saying it is missing.
+  [[noreturn]] void missing_table(const std::string& key, const std::string& hint) const;
   const toml::array* array(const std::string& key);
 
   // Throw on the first key of the table that no accessor asked for.

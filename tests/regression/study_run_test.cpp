@@ -157,9 +157,10 @@ TEST(studyRun, FailedRunsAreReportedAndLeftOut) {
   EXPECT_NE(read(dir / "log.txt").find("in run 1 of study spheres"), std::string::npos)
       << read(dir / "log.txt");
   EXPECT_FALSE(fs::exists(dir / "study" / "runs"));
-  // A failure while running (the particle file cannot be opened): every run fails, none is
-  // collected, and the log of each says why.
-  EXPECT_EQ(run(k_exe + " doe run " + study.string() + " --set output.particles_csv=no/p.csv",
+  // A failure while running (the file system refuses a particle file name longer than its
+  // 255-byte limit): every run fails, none is collected, and the log of each says why.
+  EXPECT_EQ(run(k_exe + " doe run " + study.string() +
+                    " --set output.particles_csv=" + std::string(300, 'p') + ".csv",
                 dir / "log.txt"),
             1);
   const std::string log = read(dir / "log.txt");
