@@ -74,6 +74,18 @@ std::vector<Term> parse_terms(const std::string& text, int nfactors) {
 
 namespace {
 
+// A field as it may be shown in a message: printable ASCII kept, other bytes as \xNN, at most
+// 40 characters (a binary file's bytes must not reach the terminal).
+std::string printable(const std::string& f) {
+  std::string out;
+  for (const char ch : f) {
+    if (out.size() >= 40) return out + "...";
+    const auto u = static_cast<unsigned char>(ch);
+    out += u >= 0x20 && u < 0x7f ? std::string(1, ch) : fmt::format("\\x{:02x}", u);
+  }
+  return out;
+}
+
 std::string trim(const std::string& s) {
   const auto b = s.find_first_not_of(" \t\r\n");
   if (b == std::string::npos) return "";
@@ -173,7 +185,11 @@ DoeData read_doe_csv(const std::filesystem::path& file, const std::string& respo
       double v = 0;
       const auto [end, ec] = std::from_chars(f.data(), f.data() + f.size(), v);
       if (ec != std::errc() || end != f.data() + f.size() || !std::isfinite(v))
-        throw DoeError(fmt::format("{}: '{}' is not a finite number", where, f));
+        throw DoeError(fmt::format("{}: '{}' is not a finite number", where, printable(f)));
+      // Sums of squares of the values must stay finite in double precision.
+      if (std::fabs(v) > 1e150)
+        throw DoeError(
+            fmt::format("{}: {} is too large to analyse (|value| up to 1e150)", where, f));
       if (w < factors.size())
         d.x[w].push_back(v);
       else

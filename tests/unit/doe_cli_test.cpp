@@ -81,6 +81,13 @@ TEST(doeCsv, ErrorsNameTheFileLineAndColumn) {
   EXPECT_NE(e.find("no column 'rate' in the header (columns: a, b, y)"), std::string::npos) << e;
   e = csv_error("a,b,y\n1,2,nan\n");
   EXPECT_NE(e.find("'nan' is not a finite number"), std::string::npos) << e;
+  // A value whose square overflows double would give T 0, P 1 without a word.
+  e = csv_error("a,b,y\n1,2,3\n1,3,1e308\n");
+  EXPECT_NE(e.find(":3: column 3 'y': 1e308 is too large to analyse"), std::string::npos) << e;
+  // Bytes of a binary file are shown escaped, never echoed to the terminal.
+  e = csv_error(std::string("a,b,y\n1,2,3\n1,2,\x01\x1b[2J\xff\n"));
+  EXPECT_NE(e.find("'\\x01\\x1b[2J\\xff' is not a finite number"), std::string::npos) << e;
+  EXPECT_EQ(e.find('\x1b'), std::string::npos) << e;
   EXPECT_NE(csv_error("a,b,y\n").find("no data rows"), std::string::npos);
   EXPECT_NE(csv_error("a,b,y\n1,2,3\n", "a").find("named twice"), std::string::npos);
   e = csv_error("a,b,y\n1,2,3\n1,3,4\n");
