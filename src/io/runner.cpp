@@ -344,6 +344,8 @@ void run_steps(const Case& c, const RunOptions& opt, State& s, RunSummary& r, in
   };
   perf_row();
   auto last_report = t0;
+  std::int64_t last_steps = 0;
+  double rate_ema = 0.0;  // steps per wall second, recent
   for (std::int64_t k = 0; k < nsteps && !g_stop; ++k) {
     // The second half-kick joins the next step's first pass; every output finishes it first.
     step(m, s, /*defer_kick=*/true);
@@ -364,8 +366,14 @@ void run_steps(const Case& c, const RunOptions& opt, State& s, RunSummary& r, in
       const double since = std::chrono::duration<double>(now - last_report).count();
       const double el = std::chrono::duration<double>(now - t0).count();
       if (el > 3.0 && since >= (tty ? 1.0 : 60.0)) {
+        // The ETA from the recent rate (the last ~30 s of wall time), not the average since the
+        // start: a filling screen slows as its particles multiply.
+        const double recent = static_cast<double>(r.steps - last_steps) / since;
+        const double w = std::min(1.0, since / 30.0);
+        rate_ema = rate_ema > 0.0 ? (1.0 - w) * rate_ema + w * recent : recent;
         last_report = now;
-        const double rate = static_cast<double>(r.steps) / el;
+        last_steps = r.steps;
+        const double rate = rate_ema;
         const double eta = static_cast<double>(nsteps - r.steps) / rate;
         fmt::print(stderr, "{}t = {:.4g} / {:.4g} s  particles {}  {:.0f} steps/s  ETA {}{}",
                    tty ? "\r" : "", s.time, m.duration, particles_in_domain(s), rate,
