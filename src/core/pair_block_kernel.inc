@@ -1084,9 +1084,10 @@ void pair_forces_blocks(const Model& m, State& s, std::vector<ContactResult>* ou
 template <NormalModel NM, RollingModel RM>
 class WallBlocks {
  public:
-  WallBlocks(const Model& m, State& s)
+  WallBlocks(const Model& m, State& s, double time)
       : m_(m),
         s_(s),
+        time_(time),
         wl_(s.walls),
         mesh0_(m.mesh_first(0)),
         cyl0_(m.cyl0()),
@@ -1130,9 +1131,9 @@ class WallBlocks {
           continue;
         }
         common = cw.common;
-        hit = hit_cylinder(cw, x);
+        hit = hit_cylinder(cw, x, time_);
       } else {
-        hit = element_hit(m_, e, x, common);
+        hit = element_hit(m_, e, x, time_, common);
       }
       if (ri - hit.dist < 0.0 && !holds) {
         clear();
@@ -1191,6 +1192,7 @@ class WallBlocks {
 
   const Model& m_;
   State& s_;
+  double time_;  // of the particles' positions (a faceted cylinder's pose)
   WallList& wl_;
   const std::uint32_t mesh0_, cyl0_, nmat_;
   const BodyRecord* bodies_;
@@ -1212,7 +1214,7 @@ void wall_forces_block(const Model& m, State& s) {
   Vec3* torque = p.torque.data();
 #pragma omp parallel if (n > k_parallel_min)
   {
-    auto walls = std::make_unique<WallBlocks<NM, RM>>(m, s);  // (a PairBlock: 12 kB)
+    auto walls = std::make_unique<WallBlocks<NM, RM>>(m, s, s.time);  // (a PairBlock: 12 kB)
     // This thread's particles (thread_share(): the same as in the other phases).
     const ParticleShare share = thread_share(s, omp_get_thread_num(), omp_get_num_threads());
     const bool preset = s.forces_preset;  // (State: the drift pass set them already)
@@ -1241,7 +1243,7 @@ void wall_forces_blocks(const Model& m, State& s) {
 template <NormalModel NM, RollingModel RM>
 class WallStreamBlocks final : public WallStream {
  public:
-  WallStreamBlocks(const Model& m, State& s) : walls_(m, s) {}
+  WallStreamBlocks(const Model& m, State& s, double time) : walls_(m, s, time) {}
   void add(std::uint32_t i) override { walls_.particle(i); }
   void add_range(std::uint32_t first, std::uint32_t last, const bool* skip) override {
     for (std::uint32_t i = first; i < last; ++i)
@@ -1259,10 +1261,10 @@ struct BlockKernels {
     pair_forces_blocks(m, s, out, done);
   }
   static void walls(const Model& m, State& s) { PDEM_PAIR_ISA::wall_forces_blocks(m, s); }
-  static std::unique_ptr<WallStream> wall_stream(const Model& m, State& s) {
+  static std::unique_ptr<WallStream> wall_stream(const Model& m, State& s, double time) {
     std::unique_ptr<WallStream> out;
     with_contact_models(m.normal, m.rolling, [&]<NormalModel NM, RollingModel RM>() {
-      out = std::make_unique<WallStreamBlocks<NM, RM>>(m, s);
+      out = std::make_unique<WallStreamBlocks<NM, RM>>(m, s, time);
     });
     return out;
   }

@@ -296,9 +296,10 @@ void pair_forces(const Model& m, State& s, PairKernel kernel, std::vector<Contac
   with_block_kernels(kernel, [&](auto k) { k.pairs(m, s, out, done); });
 }
 
-std::unique_ptr<WallStream> make_wall_stream(const Model& m, State& s, PairKernel kernel) {
+std::unique_ptr<WallStream> make_wall_stream(const Model& m, State& s, double time,
+                                             PairKernel kernel) {
   std::unique_ptr<WallStream> out;
-  with_block_kernels(kernel, [&](auto k) { out = k.wall_stream(m, s); });
+  with_block_kernels(kernel, [&](auto k) { out = k.wall_stream(m, s, time); });
   return out;
 }
 

@@ -63,7 +63,9 @@ class WallStream {
   virtual void add_range(std::uint32_t first, std::uint32_t last, const bool* skip) = 0;
   virtual void finish() = 0;
 };
-std::unique_ptr<WallStream> make_wall_stream(const Model& model, State& state,
+// `time`: the time of the particles' positions, for a faceted cylinder's pose (in the first pass
+// of a step they are already one step ahead of State::time).
+std::unique_ptr<WallStream> make_wall_stream(const Model& model, State& state, double time,
                                              PairKernel kernel = PairKernel::block);
 
 // The j shares of the pairs crossing chunks, each particle's in ascending pair order.

@@ -127,7 +127,7 @@ void wall_forces_impl(const Model& m, State& s, bool meshes_only) {
         const std::uint32_t e = wl.elem[k];
         if (e < mesh0) {
           WallCommon common;
-          const WallHit hit = element_hit(m, e, p.pos[i], common);
+          const WallHit hit = element_hit(m, e, p.pos[i], s.time, common);
           apply(hit, common, k);
           ++k;
           continue;
@@ -168,7 +168,7 @@ void wall_forces_impl(const Model& m, State& s, bool meshes_only) {
 // wall shares (State::walls_fused): theirs for the particles past them (few; the indices as a
 // rebuild left them), then every particle's mesh contacts, as wall_forces() adds them.
 void wall_forces_after_fused(const Model& m, State& s) {
-  std::unique_ptr<WallStream> walls = make_wall_stream(m, s);
+  std::unique_ptr<WallStream> walls = make_wall_stream(m, s, s.time);
   for (const auto& v : s.scratch_past_walls)
     for (const std::uint32_t i : v)
       if (!(s.p.flags[i] & k_removed)) walls->add(i);
@@ -709,7 +709,8 @@ class FirstPassThread {
         thread_(static_cast<std::size_t>(thread)),
         past_(fp.s.scratch_past[thread_]),
         past_w_(fp.s.scratch_past_walls[thread_]),
-        walls_(fp.fuse ? make_wall_stream(fp.m, fp.s) : nullptr) {}
+        walls_(fp.fuse ? make_wall_stream(fp.m, fp.s, static_cast<double>(fp.s.step + 1) * fp.m.dt)
+                       : nullptr) {}
 
   void range(std::size_t first, std::size_t last) {
     if (!walls_) {

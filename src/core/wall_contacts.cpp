@@ -87,7 +87,7 @@ bool element_bounds(const Model& m, const State& s, std::uint32_t e, Vec3& lo, V
 }
 
 // The wall hit of a non-mesh element, with the material and friction flag of its wall.
-WallHit element_hit(const Model& m, std::uint32_t e, const Vec3& x, WallCommon& common) {
+WallHit element_hit(const Model& m, std::uint32_t e, const Vec3& x, double t, WallCommon& common) {
   if (e < m.rect0()) {
     const PlaneWall& w = m.planes[e];
     common.material = w.material;
@@ -103,14 +103,18 @@ WallHit element_hit(const Model& m, std::uint32_t e, const Vec3& x, WallCommon& 
     return hit_box(m.boxes[e - m.box0()], x);
   }
   common = m.cylinders[e - m.cyl0()].common;
-  return hit_cylinder(m.cylinders[e - m.cyl0()], x);
+  return hit_cylinder(m.cylinders[e - m.cyl0()], x, t);
 }
 
 double element_distance(const Model& m, const State& s, std::uint32_t e, const Vec3& x) {
   if (e < m.rect0()) return hit_plane(m.planes[e], x).dist;
   if (e < m.box0()) return hit_rect(m.rects[e - m.rect0()], x).dist;
   if (e < m.cyl0()) return hit_box(m.boxes[e - m.box0()], x).dist;
-  if (e < m.mesh_first(0)) return hit_cylinder(m.cylinders[e - m.cyl0()], x).dist;
+  if (e < m.mesh_first(0)) {  // a faceted one lies inside: the exact distance is a lower bound
+    CylinderWall c = m.cylinders[e - m.cyl0()];
+    c.facets = 0;
+    return hit_cylinder(c, x, 0.0).dist;
+  }
   const std::size_t k = mesh_of(m, e);
   return triangle_distance(m.meshes[k], s.mesh_vertices[k], e - m.mesh_first(k), x);
 }

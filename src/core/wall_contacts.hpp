@@ -12,11 +12,12 @@ namespace pdem {
 // A plane across an axis: the slab of the domain behind it.
 bool element_bounds(const Model& m, const State& s, std::uint32_t e, Vec3& lo, Vec3& hi);
 
-// The hit of x on non-mesh wall element e (e < mesh_first(0)), with the material and friction
-// flag of its wall.
-WallHit element_hit(const Model& m, std::uint32_t e, const Vec3& x, WallCommon& common);
+// The hit of x on non-mesh wall element e (e < mesh_first(0)) at time t, with the material and
+// friction flag of its wall.
+WallHit element_hit(const Model& m, std::uint32_t e, const Vec3& x, double t, WallCommon& common);
 
-// Distance from x to the surface of wall element e (negative: inside a solid).
+// Distance from x to the surface of wall element e (negative: inside a solid); for a faceted
+// cylinder, the distance to its exact cylinder (no more than its own).
 double element_distance(const Model& m, const State& s, std::uint32_t e, const Vec3& x);
 
 // Largest distance any point of a moving mesh travels between times `from` and `to` (s).

@@ -51,13 +51,33 @@ struct BoxWall {
 
 // An exact finite cylinder rotating about its own axis (a roll): curved surface, rim edges and end
 // faces, no tessellation. omega > 0 turns it about +axis by the right-hand rule.
+//
+// With facets = N > 0 it is instead the regular N-sided prism a commercial code meshes a roll as
+// (make_cylinder_mesh()'s side and end faces): corners on the radius, the first at angle
+// omega t from e1 towards e2 = axis x e1 at time t, flat faces between them. The prism lies
+// inside the exact cylinder, so the cylinder's distance is a lower bound of its own (what the
+// candidate search uses); the hit needs the time.
 struct CylinderWall {
   Vec3 center;  // midpoint of the axis
   Vec3 axis;    // unit
   double radius = 0.0, half_length = 0.0;
   double omega = 0.0;  // rad/s
   WallCommon common;
+  int facets = 0;   // 0: exact; N: N flat faces
+  Vec3 e1{}, e2{};  // the facets' frame (cylinder_frame()), with axis right-handed
 };
+
+// The frame (e1, e2, axis) of make_cylinder_mesh(): e1 from the coordinate axis least aligned with
+// the cylinder's axis.
+PDEM_HD inline void cylinder_frame(const Vec3& axis, Vec3& e1, Vec3& e2) {
+  Vec3 helper{1.0, 0.0, 0.0};
+  if (std::fabs(axis.y) < std::fabs(axis.x) && std::fabs(axis.y) <= std::fabs(axis.z))
+    helper = {0.0, 1.0, 0.0};
+  else if (std::fabs(axis.z) < std::fabs(axis.x) && std::fabs(axis.z) < std::fabs(axis.y))
+    helper = {0.0, 0.0, 1.0};
+  e1 = normalized(tangential(helper, axis));
+  e2 = cross(axis, e1);
+}
 
 PDEM_HD inline WallHit hit_plane(const PlaneWall& w, const Vec3& x) {
   return {w.normal, dot(x - w.point, w.normal), w.surface_velocity, Vec3{}};
@@ -106,7 +126,8 @@ PDEM_HD inline WallHit hit_box(const BoxWall& w, const Vec3& x) {
 
 // True when a sphere of radius r centred at x is clear of the curved surface, which is nearest:
 // what hit_cylinder() would find (the same operations up to its distance) without the rest of
-// its work. False says nothing: the caller takes the whole hit.
+// its work. False says nothing: the caller takes the whole hit. (A faceted cylinder lies inside
+// its exact one: clear of that, clear of it.)
 PDEM_HD inline bool clear_of_mantle(const CylinderWall& w, const Vec3& x, double r) {
   const Vec3 d = x - w.center;
   const double h = dot(d, w.axis);
@@ -114,7 +135,72 @@ PDEM_HD inline bool clear_of_mantle(const CylinderWall& w, const Vec3& x, double
   return std::fabs(h) <= w.half_length && rl >= w.radius && r - (rl - w.radius) < 0.0;
 }
 
-PDEM_HD inline WallHit hit_cylinder(const CylinderWall& w, const Vec3& x) {
+// The hit of a faceted cylinder (facets > 0) at time t: in the plane across the axis the nearest
+// point of the regular polygon (on the face of the sector the centre lies in, or its corner), then
+// mantle, end face, rim or inside as for the exact cylinder.
+PDEM_HD inline WallHit hit_prism(const CylinderWall& w, const Vec3& x, double t) {
+  constexpr double k_two_pi = 6.283185307179586;
+  const Vec3 d = x - w.center;
+  const double h = dot(d, w.axis);
+  const Vec3 rho = d - w.axis * h;
+  const double n_f = static_cast<double>(w.facets);
+  const double step = k_two_pi / n_f;
+  // The sector: faces centred at omega t + (k + 1/2) step.
+  const double turn = w.omega * t;
+  const double psi = std::atan2(dot(rho, w.e2), dot(rho, w.e1)) - turn;
+  const double k = std::floor(psi / step);
+  const double mid = turn + (k + 0.5) * step;
+  const Vec3 nk = w.e1 * std::cos(mid) + w.e2 * std::sin(mid);  // the face's outward normal
+  const Vec3 tk = cross(w.axis, nk);
+  const double apothem = w.radius * std::cos(0.5 * step), half = w.radius * std::sin(0.5 * step);
+  const double lambda = dot(rho, nk) - apothem;  // > 0: outside the polygon
+  const double u = dot(rho, tk);
+  const double uc = std::fmax(-half, std::fmin(half, u));
+  const Vec3 edge = nk * apothem + tk * uc;  // the polygon's nearest boundary point
+  const double ah = std::fabs(h);
+  const double sh = h >= 0.0 ? 1.0 : -1.0;
+  WallHit hit;
+  Vec3 q;
+  if (ah <= w.half_length && lambda >= 0.0) {  // a face or a corner line
+    q = w.center + w.axis * h + edge;
+    if (std::fabs(u) <= half) {  // over the face: its normal (exact, as for a rectangle)
+      hit.n = nk;
+      hit.dist = lambda;
+    } else {
+      const Vec3 r = x - q;
+      hit.dist = norm(r);
+      hit.n = r / hit.dist;
+    }
+  } else if (ah > w.half_length && lambda < 0.0) {  // end face
+    q = w.center + w.axis * (sh * w.half_length) + rho;
+    hit.n = w.axis * sh;
+    hit.dist = ah - w.half_length;
+  } else if (ah > w.half_length) {  // rim: the end polygon's boundary
+    q = w.center + w.axis * (sh * w.half_length) + edge;
+    const Vec3 r = x - q;
+    hit.dist = norm(r);
+    hit.n = r / hit.dist;
+  } else {  // inside the solid: out through the nearer of the face and the end
+    const double to_face = -lambda, to_end = w.half_length - ah;
+    if (to_face <= to_end) {
+      q = w.center + w.axis * h + rho + nk * to_face;
+      hit.n = nk;
+      hit.dist = -to_face;
+    } else {
+      q = w.center + w.axis * (sh * w.half_length) + rho;
+      hit.n = w.axis * sh;
+      hit.dist = -to_end;
+    }
+  }
+  const Vec3 spin = w.axis * w.omega;
+  hit.velocity = cross(spin, q - w.center);
+  hit.omega = spin;
+  return hit;
+}
+
+// t: the time, for a faceted cylinder's pose (an exact one looks the same at every angle).
+PDEM_HD inline WallHit hit_cylinder(const CylinderWall& w, const Vec3& x, double t) {
+  if (w.facets > 0) return hit_prism(w, x, t);
   const Vec3 d = x - w.center;
   const double h = dot(d, w.axis);
   const Vec3 rho = d - w.axis * h;

@@ -277,8 +277,13 @@ Surface tessellate(double time, const VtkWalls& w) {
   for (std::size_t i = 0; i < w.cylinders.size(); ++i, ++id) {
     const CylinderWall& cy = w.cylinders[i];
     const Vec3 a = normalized(cy.axis);
-    const Vec3 e1 = perpendicular(a), e2 = cross(a, e1);
-    const int nf = w.cylinder_facets;
+    Vec3 e1 = perpendicular(a), e2 = cross(a, e1);
+    int nf = w.cylinder_facets;
+    if (cy.facets > 0) {  // a faceted roll as it is, posed at the frame's time
+      nf = cy.facets;
+      e1 = cy.e1;
+      e2 = cy.e2;
+    }
     const double turn = cy.omega * time;
     const Vec3 bottom = cy.center - a * cy.half_length, top = cy.center + a * cy.half_length;
     const std::int64_t bc = s.add_point(bottom), tc = s.add_point(top);

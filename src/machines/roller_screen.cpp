@@ -179,9 +179,16 @@ void build_roller_screen(const CaseContext& ctx, TomlReader& r, Model& m) {
   info.rolls = static_cast<int>(rolls.size());
   info.deck_length = rolls.back().x;
 
-  // Exact cylinders, or (roll_facets = N) rotating N-sided meshes as a commercial code builds them.
+  // Exact cylinders, or (roll_facets = N) rotating N-sided rolls as a commercial code meshes them.
   const auto facets = static_cast<int>(r.integer("roll_facets", 0));
   if (facets != 0 && facets < 6) r.fail("roll_facets", "use 0 (exact cylinders) or at least 6");
+  // The faceted rolls as exact prisms (the default: the same shape, at an exact cylinder's cost)
+  // or as triangle meshes.
+  const std::string facet_geometry = r.string("roll_facet_geometry", "prism");
+  if (facet_geometry != "prism" && facet_geometry != "mesh")
+    r.fail("roll_facet_geometry", "unknown roll facet geometry \"" + facet_geometry + "\"",
+           "use \"prism\" (the default) or \"mesh\"");
+  const bool facet_meshes = facet_geometry == "mesh";
   double zmin = 0.0;
   for (const Roll& rl : rolls) {
     CylinderWall c;
@@ -193,7 +200,9 @@ void build_roller_screen(const CaseContext& ctx, TomlReader& r, Model& m) {
     c.omega = rl.rpm * k_rpm;
     c.common.material = roll_mat;
     zmin = std::min(zmin, ctr.z - c.radius);
-    if (facets == 0) {
+    if (facets == 0 || !facet_meshes) {  // exact cylinders, or exact N-sided prisms
+      c.facets = facets;
+      cylinder_frame(c.axis, c.e1, c.e2);
       m.cylinders.push_back(c);
       continue;
     }

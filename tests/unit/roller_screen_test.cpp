@@ -113,8 +113,15 @@ TEST(RollerScreen, VariantsExtendTheBase) {
   EXPECT_DOUBLE_EQ(soft.model.materials[0].shear_modulus, 1.0e6);
   const auto facets =
       pdem::load_case((fs::path(PDEM_SOURCE_DIR) / "cases" / "faceted_rolls.toml").string());
-  EXPECT_EQ(facets.model.cylinders.size(), 0u);
-  EXPECT_EQ(facets.model.meshes.size(), 49u);
+  // 49 exact 50-sided prisms, or (roll_facet_geometry = "mesh") the same as 49 triangle meshes.
+  ASSERT_EQ(facets.model.cylinders.size(), 49u);
+  EXPECT_EQ(facets.model.meshes.size(), 0u);
+  for (const auto& c : facets.model.cylinders) EXPECT_EQ(c.facets, 50);
+  const auto meshes =
+      pdem::load_case((fs::path(PDEM_SOURCE_DIR) / "cases" / "faceted_rolls.toml").string(),
+                      {"screen.roll_facet_geometry=\"mesh\""});
+  EXPECT_EQ(meshes.model.cylinders.size(), 0u);
+  EXPECT_EQ(meshes.model.meshes.size(), 49u);
   EXPECT_NE(wet.hash, pdem::load_case(base_case().string()).hash);
 }
 

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "core/step.hpp"
+#include "geometry/mesh.hpp"
 #include "support/scenario.hpp"
 
 namespace pdem::test {
@@ -354,7 +355,7 @@ TEST(walls, cylinder_matches_brute_force_and_moves_as_omega_cross_r) {
     double h, rho;
     coords(x, h, rho);
     const bool in = std::fabs(h) < w.half_length && rho < w.radius;
-    const WallHit hit = hit_cylinder(w, x);
+    const WallHit hit = hit_cylinder(w, x, 0.0);
     const std::string where = "cylinder point " + std::to_string(k);
     check_hit(hit, x, s, in, on, where);
     SCOPED_TRACE(where);
@@ -379,7 +380,7 @@ TEST(walls, cylinder_turns_by_the_right_hand_rule) {
   w.radius = 0.05;
   w.half_length = 0.1;
   w.omega = 2.0;
-  const WallHit hit = hit_cylinder(w, Vec3{0.06, 0.0, 0.03});
+  const WallHit hit = hit_cylinder(w, Vec3{0.06, 0.0, 0.03}, 0.0);
   EXPECT_NEAR(hit.dist, 0.01, 1e-15);
   EXPECT_NEAR(norm(hit.velocity - Vec3{0.0, 0.1, 0.0}), 0.0, 1e-15);
 }
@@ -389,7 +390,7 @@ TEST(walls, cylinder_turns_by_the_right_hand_rule) {
 TEST(walls, cylinder_centre_on_its_axis) {
   const CylinderWall w = tilted_roll(3.0);
   for (double h : {0.0, 0.01, -0.03}) {
-    const WallHit hit = hit_cylinder(w, w.center + w.axis * h);
+    const WallHit hit = hit_cylinder(w, w.center + w.axis * h, 0.0);
     const double expected = -std::min(w.radius, w.half_length - std::fabs(h));
     EXPECT_NEAR(hit.dist, expected, 1e-15) << "h = " << h;
     EXPECT_NEAR(norm(hit.n), 1.0, 1e-12);
@@ -413,7 +414,7 @@ TEST(walls, cylinder_mantle_shortcut_agrees_with_the_whole_hit) {
   for (int k = 0; k < 20000; ++k) {
     const double h = along(rng), rho = out(rng), phi = turn(rng), r = size(rng);
     const Vec3 x = w.center + w.axis * h + (e1 * std::cos(phi) + e2 * std::sin(phi)) * rho;
-    const WallHit hit = hit_cylinder(w, x);
+    const WallHit hit = hit_cylinder(w, x, 0.0);
     const bool says = clear_of_mantle(w, x, r);
     if (says) {
       EXPECT_TRUE(r - hit.dist < 0.0) << "point " << k;
@@ -427,6 +428,69 @@ TEST(walls, cylinder_mantle_shortcut_agrees_with_the_whole_hit) {
   }
   EXPECT_GT(in_front_clear, 1000);  // the sample reaches the case that matters
   EXPECT_GE(clear, in_front_clear);
+}
+
+TEST(walls, faceted_cylinder_is_the_mesh_a_commercial_code_builds) {
+  // The exact N-sided prism against make_cylinder_mesh() with the same N, both turning: for
+  // points all around it (over faces, past corners, beyond the ends and rims, inside), at
+  // several times, the nearest surface point, its normal and the surface's velocity must agree
+  // to rounding with the mesh's narrow phase (its single hit: the roll is convex).
+  const Vec3 axis = normalized(Vec3{0.2, 1.0, -0.1});
+  CylinderWall w{Vec3{0.1, -0.05, 0.02}, axis, 0.0375, 0.05, 8.37758, WallCommon{}};
+  w.facets = 50;
+  cylinder_frame(w.axis, w.e1, w.e2);
+  MeshWall mesh = make_cylinder_mesh(w.center, w.axis, w.radius, 2.0 * w.half_length, 50);
+  mesh.motion.axis_point = w.center;
+  mesh.motion.axis = w.axis;
+  mesh.motion.omega = w.omega;
+  update_motion_bounds(mesh);
+  std::vector<std::uint32_t> all(mesh.triangles.size());
+  for (std::uint32_t k = 0; k < all.size(); ++k) all[k] = k;
+  std::vector<WallHit> hits(all.size());
+  std::vector<std::uint8_t> use(all.size());
+  std::vector<Vec3> verts;
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> ang(0.0, 6.283185307179586), rad(0.0, 0.045),
+      along(-0.06, 0.06), when(0.0, 3.0);
+  int outside = 0, ends = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    const double t = when(rng);
+    mesh_pose(mesh, t, verts);
+    const double a = ang(rng), r = rad(rng), h = along(rng);
+    const Vec3 x = w.center + w.axis * h + (w.e1 * std::cos(a) + w.e2 * std::sin(a)) * r;
+    const WallHit got = hit_prism(w, x, t);
+    if (got.dist < 0.0) continue;  // the mesh is a surface: it has no inside to compare with
+    mesh_hits(mesh, verts, t, x, 1.0, all, hits, use);
+    int used = 0;
+    WallHit want{};
+    double best = 1e300;
+    for (std::size_t k = 0; k < all.size(); ++k)
+      if (use[k] && hits[k].dist < best) best = hits[k].dist, want = hits[k], used += 1;
+    ASSERT_GE(used, 1);
+    ++outside;
+    ends += std::fabs(h) > w.half_length;
+    EXPECT_NEAR(got.dist, want.dist, 1e-12) << "t " << t << " h " << h << " r " << r;
+    EXPECT_NEAR(norm(got.n - want.n), 0.0, 1e-9) << "t " << t << " h " << h << " r " << r;
+    EXPECT_NEAR(norm(got.velocity - want.velocity), 0.0, 1e-12);
+    EXPECT_NEAR(norm(got.omega - w.axis * w.omega), 0.0, 1e-15);
+  }
+  EXPECT_GT(outside, 1000);
+  EXPECT_GT(ends, 300);
+  // Inside the solid, 10 mm out from the axis towards the first face's middle at t = 0: out
+  // through that face, the apothem less 10 mm away.
+  const double half_step = 3.141592653589793 / 50.0;
+  const Vec3 towards = w.e1 * std::cos(half_step) + w.e2 * std::sin(half_step);
+  const WallHit in = hit_prism(w, w.center + towards * 0.01, 0.0);
+  EXPECT_NEAR(in.dist, 0.01 - w.radius * std::cos(half_step), 1e-15);
+  EXPECT_NEAR(norm(in.n - towards), 0.0, 1e-15);
+  // The exact cylinder's distance bounds the prism's from below (the candidate search's use).
+  CylinderWall exact = w;
+  exact.facets = 0;
+  for (int trial = 0; trial < 1000; ++trial) {
+    const double a = ang(rng), r = rad(rng), h = along(rng);
+    const Vec3 x = w.center + w.axis * h + (w.e1 * std::cos(a) + w.e2 * std::sin(a)) * r;
+    EXPECT_LE(hit_cylinder(exact, x, 0.0).dist, hit_prism(w, x, 0.7).dist + 1e-15);
+  }
 }
 
 }  // namespace
