@@ -157,6 +157,11 @@ std::uint16_t read_wall(const CaseContext& c, TomlReader& r) {
     if (has_rpm && has_w)
       r.fail("angular_velocity", "give speed_rpm or angular_velocity, not both");
     w.omega = has_rpm ? r.number("speed_rpm") * k_rpm : r.number("angular_velocity", 0.0);
+    const std::uint64_t facets = r.integer("facets", 0);
+    if (facets != 0 && (facets < 6 || facets > 100000))
+      r.fail("facets", "use 0 (an exact cylinder) or 6 to 100000 flat faces");
+    w.facets = static_cast<int>(facets);
+    cylinder_frame(w.axis, w.e1, w.e2);
     read_common(c, r, w.common);
     m.cylinders.push_back(w);
     return w.common.material;
