@@ -119,3 +119,31 @@ TEST(SceneRun, RollDropBalancesAndWritesEveryOutput) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(SceneRun, CollectedPelletsLeaveTheParticleTable) {
+  // A particle a sink took (or the domain lost) waits in the arrays for the next rebuild; the
+  // particle table must not carry it on, frozen where it left.
+  const fs::path out = fs::temp_directory_path() / "pdem_scene_run_table";
+  fs::remove_all(out);
+  const std::string cmd =
+      std::string(PDEM_EXE) + " run " + PDEM_SOURCE_DIR + "/cases/roll_drop.toml --out " +
+      out.string() +
+      " -q --set output.particles_csv=\\\"p.csv\\\" --set output.particles_interval=0.002";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  std::map<std::string, double> taken;  // id -> time collected
+  for (const auto& row : read_csv(out / "collected.csv"))
+    taken[row.at("id")] = std::stod(row.at("t"));
+  ASSERT_GT(taken.size(), 50u);
+  std::size_t rows = 0, after = 0;
+  for (const auto& row : read_csv(out / "p.csv")) {
+    ++rows;
+    const auto it = taken.find(row.at("id"));
+    if (it != taken.end() && std::stod(row.at("t")) >= it->second) ++after;
+  }
+  EXPECT_GT(rows, 1000u);
+  EXPECT_EQ(after, 0u) << "rows of collected particles after their collection";
+}
+
+}  // namespace

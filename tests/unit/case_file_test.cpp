@@ -307,3 +307,41 @@ TEST(CaseFile, CliRejectsBadCaseWithoutWriting) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(CaseFile, ALongChainOfExtendsLoadsAndALoopIsNamed) {
+  // Ten cases, each extending the one before and changing the duration: the last one wins.
+  const fs::path first = write_case(k_base, "c0.toml");
+  const fs::path dir = first.parent_path();
+  for (int k = 1; k <= 10; ++k)
+    std::ofstream(dir / ("c" + std::to_string(k) + ".toml"))
+        << "extends = \"c" << k - 1 << ".toml\"\n[simulation]\nduration = " << 0.001 * k << "\n";
+  const pdem::Case c = pdem::load_case((dir / "c10.toml").string());
+  EXPECT_DOUBLE_EQ(c.model.duration, 0.01);
+  // a -> b -> a: refused, naming the chain.
+  std::ofstream(dir / "a.toml") << "extends = \"b.toml\"\n";
+  std::ofstream(dir / "b.toml") << "extends = \"a.toml\"\n";
+  try {
+    pdem::load_case((dir / "a.toml").string());
+    ADD_FAILURE() << "a loop of extends was accepted";
+  } catch (const pdem::CaseError& e) {
+    EXPECT_NE(std::string(e.what()).find("a loop: a.toml -> b.toml -> a.toml"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(CaseFile, InheritedPathsAreRelativeToTheFileThatWroteThem) {
+  // A case in another folder extending the repository's quickstart: the materials and the feed
+  // curve the base names are found beside the base, not beside the child.
+  const fs::path child = write_case("", "child.toml");
+  const fs::path base = fs::path(PDEM_SOURCE_DIR) / "cases" / "quickstart.toml";
+  std::ofstream(child) << "extends = \"" << fs::relative(base, child.parent_path()).string()
+                       << "\"\n[simulation]\nduration = 1.0\n";
+  const pdem::Case c = pdem::load_case(child.string());
+  EXPECT_DOUBLE_EQ(c.model.duration, 1.0);
+  EXPECT_EQ(c.model.factories.size(), 1u);
+  EXPECT_EQ(c.model.materials.size(), 3u);
+}
+
+}  // namespace
