@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // bench_settled_bed: cost of one step of a settled bed of green pellets (SPEC §2-§4).
 //
 // For each N: a steel box is filled with N pellets drawn from the plant feed curve (5.9-20 mm,

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """Write a closed N-facet roll (a prism around a circle) as an ASCII STL file, or with --open
 its mantle alone (a tube, open at both ends: the angle-of-repose rig's hollow cylinder).
 

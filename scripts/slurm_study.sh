@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Runs a pelletdem study on a Slurm cluster as a job array: one array task per run of the design,
 # then one collect job when every task has ended (results.csv, and the analysis with --analyze).
 #

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """Peer benchmark: pelletdem against LIGGGHTS 3.8 on the same periodic roller-screen slice.
 
 Generates one case for both codes (20 rolls of 75 mm at 80 rpm, 13 gaps of 8.8 mm, 3 of 14 mm,

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """Cost per step against the number of particles, at 1 and 2 threads (bench/RESULTS.md).
 
 Two scans:

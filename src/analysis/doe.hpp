@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Designed-experiment analysis: two-level factorial models fitted by least squares, Minitab-style.
 //
 // Factors are lettered A, B, C, ... in the order given and coded -1/+1 from each column's low and

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Designed experiments: the analysis as a whole, the uncoded equation, the curvature test.
 #include <fmt/format.h>
 

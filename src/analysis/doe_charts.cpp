@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Designed experiments: the data behind the effects, factorial and cube plots.
 #include <algorithm>
 #include <cmath>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Designed experiments: terms, reading the results table, coding the factors.
 #include <fmt/format.h>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Designed experiments: least squares fit, ANOVA, estimable terms, backward elimination.
 #include <fmt/format.h>
 

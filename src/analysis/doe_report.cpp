@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Designed experiments: analysis.json, charts.json, terms.csv and the printed summary.
 #include "analysis/doe_report.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Designed experiments: distributions, Lenth's pseudo standard error, normal scores.
 #include "analysis/doe_stats.hpp"
 

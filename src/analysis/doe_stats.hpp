@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Designed experiments, internal: distribution helpers and the column independence test.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Designed experiments: the printed summary, laid out like Minitab's session window.
 #include <fmt/format.h>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The angle of repose of a pile of spheres on a plate: its surface by azimuth and radius, and a
 // straight line fitted to each flank.
 #pragma once

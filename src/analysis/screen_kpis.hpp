@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Screening indices, partition curves and the steady window of a roller-screen run, computed
 // from its saved outputs (run.json, streams.csv, classes.csv), never from the simulation itself.
 #pragma once

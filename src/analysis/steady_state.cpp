@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "analysis/steady_state.hpp"
 
 #include <boost/math/distributions/students_t.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Finding the steady part of a time series and the uncertainty of its mean.
 #pragma once
 

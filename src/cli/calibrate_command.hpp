@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `pelletdem calibrate`: the source's laboratory calibration tests run as rigs with the
 // calibrated parameters, each under both of its parameter sets, against the laboratory's values.
 #pragma once

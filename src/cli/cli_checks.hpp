@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Command-line checks with messages a user reads at a glance.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The `pelletdem doe` subcommands.
 #include "cli/doe_command.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The `pelletdem doe` subcommands (doe analyze: factorial analysis of a results table).
 #pragma once
 

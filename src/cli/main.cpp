@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // pelletdem: the command line.
 #include <fmt/format.h>
 

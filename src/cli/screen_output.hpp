@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What the command line prints about roller screens: the built screen and its indices.
 #pragma once
 

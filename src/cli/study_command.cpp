@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The study subcommands.
 #include "cli/study_command.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The study subcommands: `doe plan`, `doe run`, `doe collect` (under the `doe` subcommand that
 // add_doe_commands made), `optimize` and `compare`.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Storage for the engine's large per-particle and per-pair arrays (Particles, PairList,
 // WallList): a std::vector whose allocations of 2 MiB or more are aligned to 2 MiB and marked
 // for transparent huge pages (Linux madvise MADV_HUGEPAGE; THP in "madvise" mode, Debian's

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Model: everything a case fixes, built once and never changed during a run.
 #pragma once
 

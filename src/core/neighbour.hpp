@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Neighbour search: cell grid, sort by cell, half pair list with a Verlet skin, history carry-over.
 #pragma once
 

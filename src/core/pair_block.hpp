@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Particle-pair contacts evaluated in blocks of lanes, so that the compiler vectorises the contact
 // law across contacts instead of waiting on each contact's chain of square roots and divisions.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The block kernel and the pair loop that feeds it (core/pair_block.hpp), written once and
 // compiled once per instruction set: core/pair_forces.cpp includes this file inside a namespace
 // named by PDEM_PAIR_ISA, under the matching target (no include guard on purpose). The

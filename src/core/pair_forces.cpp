@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "core/pair_forces.hpp"
 
 #include <omp.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Particle-pair forces: each pair of the neighbour list adds its result to its two particles, in
 // an order that does not depend on the thread count (core/state.hpp, PairList).
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Particles as a structure of arrays. The field list is declared once (PDEM_PARTICLE_FIELDS) and
 // every whole-array operation (resize, permute, erase, copy) is derived from it, so a new field
 // cannot be forgotten in one of them.

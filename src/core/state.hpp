@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // State: everything that evolves during a run. A State plus its Model is a complete checkpoint.
 #pragma once
 

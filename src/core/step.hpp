@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // step(): advance a State by one time step of its Model, deterministically for any thread count.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Small 3-vector of doubles, usable on host and (later) CUDA device code: no STL inside.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Wall elements seen by the engine: bounds and distance for the candidate search, travel of
 // moving meshes for the rebuild trigger, and the wall-force stage of a particle.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Triangle-mesh walls: STL reading, topology, prescribed motion and the narrow phase.
 //
 // Conventions used throughout:

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Triangle-mesh walls from STL files, with prescribed motion and a narrow phase that counts a
 // particle touching a flat or convex region once, whichever facets, edges and vertices it meets.
 #pragma once

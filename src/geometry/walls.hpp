@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Wall shapes and their narrow phases. Each answers the same question for a particle centre x:
 // where is the nearest surface point, which way does the surface face, how fast does it move there.
 // The contact law sees only that (DESIGN.md: geometry -> parameters -> law).

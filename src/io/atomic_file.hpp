@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Writing a whole file so that a reader never sees half of it.
 #pragma once
 

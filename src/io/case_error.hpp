@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The one error type for mistakes in a case: file, line, key and how to fix it.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Reading a case file (TOML) into a validated Model and the initial particles.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Readers for the scene parts of a case: walls, factories, sinks (used by load_case).
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A CSV file with a header row, read whole: cells by row and column name, numbers on demand,
 // errors naming the file, the line and the column.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Text made safe inside XML and HTML elements and attribute values (& < > " ' as entities): the
 // ParaView series files and the browser reports share it.
 #pragma once

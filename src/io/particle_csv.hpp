@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The particle table (CSV, one row per particle per output time, ids ascending).
 #pragma once
 

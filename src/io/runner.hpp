@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Running a loaded case to its end: outputs, progress line, run.json, clean stop on a signal.
 #pragma once
 

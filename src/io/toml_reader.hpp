@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Typed, checked access to one TOML table of a case: every key read is remembered, and finish()
 // rejects the keys nobody asked for, naming the closest known one.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // ParaView output: particles and walls as time series of VTK XML PolyData files (.vtp) listed in
 // ParaView collections (.pvd). Open <dir>/particles.pvd and <dir>/walls.pvd in ParaView.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The roller screen builder: from a [screen] table in the plant's own terms (inclination, width,
 // sections of rolls with their gaps, the feed belt) to walls, factory, sinks and domain.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What the roller-screen builder tells the analysis about the screen it built: which sink is
 // which stream, how to scale a simulated width to a whole screen and a plant sector.
 #pragma once

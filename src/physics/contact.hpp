@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What every narrow phase hands the contact law, what the law keeps per contact, what it returns.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The contact law: normal model, damping, Mindlin tangential spring with Coulomb limit and rolling
 // resistance composed at compile time (EDEM conventions, SPEC §3; equations cited inline).
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Contact parameters of one material pair, mixed once when the Model is built (SPEC §3).
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Where the contact law may round to single precision (issue 5: "float where precision allows").
 //
 // The law's geometry (distance, overlap, normal, R*), its state (shear spring and its rotation,

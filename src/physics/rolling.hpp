@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The constant-torque rolling resistance of one body, integrated implicitly in its direction.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The calibration page: a `pelletdem calibrate --out DIR` folder (calibration.json and one run
 // folder per rig and parameter set). The rigs against the laboratory as a table, then a chart
 // per rig from the files the rigs leave: the pile profile with its fitted flank, the drum's

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The run page's look at the bed along the deck: where each stream passes (collected.csv), the
 // bed's depth and speed over the rolls (the ParaView frames), and the size distribution of every
 // stream (collected.csv), all over the steady window of kpis.json.

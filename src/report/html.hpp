@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The pieces of a self-contained report page: escaping, number formatting, tables, sections and
 // Vega-Lite charts, and the page itself with the chart libraries inlined.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Any JSON value as HTML, for files whose layout the report does not know in advance.
 #include <algorithm>
 #include <stdexcept>

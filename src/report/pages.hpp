@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The two kinds of report page, and the charts they draw (internal to src/report).
 #pragma once
 

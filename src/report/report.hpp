@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Browser reports: one self-contained HTML file per run or study folder (data, pictures and the
 // Vega-Lite chart libraries inlined), which opens offline in any browser.
 //

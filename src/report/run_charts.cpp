@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The charts of a run page: mass flow per stream against time, partition curves.
 #include <algorithm>
 #include <cmath>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The report page of one run: the case, flows, partition, indices, mass balance, run time and a
 // picture of the screen.
 #include <fmt/format.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A picture of the screen: the last particle frame (and wall frame) of a run's ParaView output,
 // drawn as inline SVG in orthographic projection, pellets coloured by size.
 #pragma once

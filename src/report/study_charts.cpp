@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The charts of a study page, drawn from the charts.json that `pelletdem doe analyze` writes.
 #include <fmt/format.h>
 

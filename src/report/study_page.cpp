@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The report page of a study: the design with its results, the factorial analysis of every
 // response, the optimisation and the comparison of designs.
 #include <fmt/format.h>

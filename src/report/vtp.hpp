@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Reading back the ParaView output of a run (io/vtk_writer.hpp): the .pvd collections and the
 // .vtp frames (VTK XML PolyData, raw appended data, UInt64 block headers, little endian).
 #pragma once

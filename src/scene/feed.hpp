@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Factories (particle sources at a target mass rate) and sinks (named boxes that collect), as
 // Model entities; their running state lives in State so that a checkpoint carries it.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Particle size distribution from a cumulative-passing sieve curve (SPEC §4): the curve is
 // interpolated monotonically in log d (PCHIP, Fritsch-Carlson), cut to [min_d, max_d] and
 // renormalised, and diameters are drawn by inverse CDF. Deterministic for a given seed on every

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The ranks of an MPI launch (mpirun -np K, srun): each takes every K-th run. Without MPI in the
 // build, or when the program was not started by an MPI launcher, there is one rank.
 #pragma once

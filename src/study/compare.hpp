@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `pelletdem compare`: several cases (run here, or taken from their finished folders) or run
 // folders, their indices side by side and the differences to the first.
 #pragma once

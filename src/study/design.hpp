@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Experimental designs: two-level full factorials 2^k, fractions 2^(k-p) from generators with their
 // alias structure, general full factorials, centre points, replicates and a randomised run order.
 //

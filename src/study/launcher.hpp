@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Child processes of pelletdem itself, run a few at a time: each study run (or compared case) is a
 // `pelletdem run` of its own, so a crash or a stop takes only that run with it.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Searching fitted factorial models for the settings that maximise (or minimise) one response,
 // optionally subject to limits on others, within the factor ranges (coded [-1, 1]), with NLopt;
 // and the prediction's uncertainty at the optimum.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `pelletdem optimize STUDY`: the settings of a study's factors that maximise (or minimise) one
 // response, subject to limits on others, from the fitted models of its results.csv, or from
 // direct simulations.

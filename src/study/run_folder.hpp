@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What a run folder holds: whether the run finished, and the values of response keys.
 #pragma once
 

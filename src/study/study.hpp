@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A study file (TOML): a base case, factors that are case keys, a design and the responses; and
 // the runs it plans, each a base case with `--set` overrides in its own folder.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Running a study: every run a child `pelletdem run` in STUDY_DIR/runs/run_<std order>/, N at a
 // time (and over MPI ranks), resuming a stopped study; results.csv; the analysis of each response.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `pelletdem calibrate`: a small angle-of-repose rig (a 97.5 mm tube, 1.2 kg of laboratory
 // pellets) run end to end under both parameter sets, its table checked, and the angle's
 // response to rolling friction and to cohesion.

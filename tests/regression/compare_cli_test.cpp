@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `pelletdem compare`: run folders side by side with the differences to the first, flagged where
 // beyond the combined 95 % intervals; cases run once and then taken from their finished folders.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Bit-for-bit reproducibility: a 2 000-pellet settling case (JKR + rolling friction, walls) gives
 // byte-identical particle CSVs with 1, 2 and 4 threads (DESIGN.md: no atomics on force sums).
 #include <fmt/format.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The hostile-input corpus (tests/hostile/*.toml): each file is a broken or absurd case that a
 // user could write, with what pelletdem must say about it in its first lines:
 //   # <what is wrong>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A run killed with SIGKILL (a power cut, the out-of-memory killer) leaves a folder that says
 // how far it got: run.json still "running" but with the steps, time and balance of the last
 // finished time bin, agreeing with the tables written with it; `pelletdem kpis` reads it as a

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `[output] mesh_forces_csv`: the force the particles put on each mesh wall. A settled layer of
 // pellets on a flat mesh plate must load it with its weight (the plate carries everything), the
 // plate above them nothing, and the table must not depend on the thread count.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `pelletdem optimize STUDY` on a tiny engine study (two spheres; the Rayleigh time grows with
 // the square root of the density and ignores the restitution): from the fitted models of
 // results.csv, and by direct simulation.

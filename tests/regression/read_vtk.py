@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """Reads pelletdem's ParaView output back with VTK's own XML reader and compares it with the
 values the writer was given (tests/regression/vtk_output_test.cpp writes them as JSON).
 

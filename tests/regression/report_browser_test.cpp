@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The reports in a real browser: a synthetic screen run and a synthetic study, their pages built
 // by `pelletdem report`, opened in headless Chromium by tests/regression/report_check.mjs, which
 // fails on any console error, page error, network request or chart that did not render, and

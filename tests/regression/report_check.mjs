@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Opens report pages in headless Chromium and checks that they render: no console error or
 // warning, no page error, no request leaving the file (the pages must work offline), every chart
 // drawn (an <svg> of reasonable size with marks in it), and the state the page reports on <body>.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // One pellet on the gap between two turning rolls (75 mm, 80 rpm, 8.8 mm apart, the base
 // screen's undersize gap), exact and 50-faceted, with the calibrated pellet and JKR cohesion: a
 // pellet smaller than the gap falls through, one larger stays on it, laid there or dropped from

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A whole scene run through the CLI (belt, roll, factory, sinks, periodic axis, ParaView output):
 // the balance is exact, the stream table adds up to what the sinks collected, the class table to
 // what the factory inserted, and every ParaView frame asked for is there.

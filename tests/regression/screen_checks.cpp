@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Whole roller-screen runs through the CLI on a short screen slice: exact mass balance, the
 // streams adding up to the feed, the extreme screens, and the source's finding that a wider
 // undersize gap raises the undersize return rate and the product lost to undersize, and does not

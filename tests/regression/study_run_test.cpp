@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `pelletdem doe run / collect` end to end on a tiny engine case (two spheres, a few hundred
 // steps): every run in its own folder, results.csv, resuming (a half-finished folder is redone, a
 // finished one kept), --only and collect, --analyze, and the same study over two MPI ranks.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // ParaView output (io/vtk_writer): three particle frames and three wall frames of every wall type
 // are read back with VTK's own XML reader (tests/regression/read_vtk.py, python3-vtk9) and
 // compared value by value with what was written; the same input gives the same bytes; the .pvd

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Helpers of the tests that drive the pelletdem executable: a fresh folder, a file's text, a
 // shell command's exit status with its output in a log.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Synthetic run and study folders for the report tests: every file a real roller-screen run and
 // a study write, with known, plausible content, made in a second without simulating anything.
 #pragma once

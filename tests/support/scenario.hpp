@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Small hand-built set-ups for the physics validation tests: materials and pair tables, single
 // impacts run to the end of contact, and the analytic values they are checked against.
 #pragma once

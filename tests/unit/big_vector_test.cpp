@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // BigVector (core/big_vector.hpp): large allocations 2 MiB-aligned and marked for huge pages,
 // small ones aligned as their type needs, and the vector behaving as a std::vector.
 #include "core/big_vector.hpp"

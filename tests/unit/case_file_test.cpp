@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Case-file parsing: values land in the Model, mistakes give one clear error with file/line/key.
 #include "io/case_file.hpp"
 

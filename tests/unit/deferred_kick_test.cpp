@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // step(defer_kick): the gather and the second half-kick left to the next step's first pass give
 // the same bits as step() without it, through everything that happens between two steps: pairs
 // crossing chunks (their deferred shares), neighbour rebuilds, a sink taking particles and a

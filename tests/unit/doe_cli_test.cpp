@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Designed experiments: reading results tables, and `pelletdem doe analyze` end to end.
 #include <fmt/format.h>
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Designed-experiment analysis against published worked examples (Montgomery, Design and Analysis
 // of Experiments: the 2^4 filtration rate example, Example 6.2, and the 2^2 with five centre points
 // of chapter 6) and against hand computations done here with plain loops.

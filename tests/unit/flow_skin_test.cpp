@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The skin tuned to the flow (Model::skin_steps): fast particles get a wider share of the skin,
 // so the lists last longer, and still no contact is ever missed. Checked against brute force at
 // every step of a fast, dense periodic gas over a floor.

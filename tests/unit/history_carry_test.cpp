@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Contact memory survives neighbour rebuilds: a sheared contact gives the same forces whether the
 // lists are rebuilt every step (particles re-sorted, pair orientation possibly swapped) or never.
 #include <gtest/gtest.h>

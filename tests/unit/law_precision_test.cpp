@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The contact law with its coefficients rounded to float (physics/precision.hpp, the default)
 // against the same law in double (CoefDouble), from the same inputs: every output within the
 // error the rounding allows, and an impact's restitution and sliding impulse unchanged.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Triangle-mesh walls: STL reading (ASCII and binary), topology, motion, point-triangle distance,
 // the narrow-phase feature rule and the faceted cylinder. Expected values come from independent
 // computations (hand-made lists, clamping to a rectangle, brute force over all triangles).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Optimising fitted factorial models: Montgomery's filtration-rate 2^4 (Example 6.2), whose reduced
 // model y = 70.0625 + 10.8125 A + 4.9375 C + 7.3125 D - 9.0625 AC + 8.3125 AD is maximised by hand
 // at A+, C-, D+ (100.625); limits, minimising, the prediction's uncertainty, and a direct search.

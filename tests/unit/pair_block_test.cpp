@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The vectorised pair kernels (core/pair_block.hpp), each instruction set this CPU runs, give the
 // same bits as the reference, the scalar contact_law() pair by pair, for every normal and rolling
 // model, on a crowd of random

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The angle-of-repose measurement against piles of known slope: a cone of spheres on a lattice.
 #include "analysis/pile.hpp"
 

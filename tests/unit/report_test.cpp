@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Browser reports: the VTK reader, the screen picture, and the run and study pages' content
 // (the headless-browser check is tests/regression/report_browser_test.cpp).
 #include "report/report.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The roller-screen builder: the screen it builds from the plant's numbers, and the screens it
 // refuses.
 #include <gtest/gtest.h>

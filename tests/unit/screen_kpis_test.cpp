@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Screening indices from saved run outputs: a synthetic run whose streams are known exactly.
 #include "analysis/screen_kpis.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The sinks' look-up (index_sinks, find_sink) against brute force: the first sink in model order
 // whose box holds the point, or -1. Boxes as a screen lays them out (one per gap along x, tops
 // on a slope, one sink with two boxes, two overlapping ones) and points all around them, on

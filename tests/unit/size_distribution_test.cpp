@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // SizeDistribution: interpolation, inverse CDF, sampling statistics, CSV reading.
 #include "scene/size_distribution.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Experimental designs: 2^k in standard order, fractions from generators and their alias
 // structure, centre points, replicates, general factorials and the randomised run order.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Study files: what they read, the runs they plan (overrides in order), the mistakes they refuse,
 // and `pelletdem doe plan`.
 #include <gtest/gtest.h>

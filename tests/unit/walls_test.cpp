@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Wall narrow phases (hit_plane, hit_rect, hit_box, hit_cylinder) against brute force: every
 // surface is sampled densely and the nearest sample stands in for the nearest surface point.
 // With a covering radius c (every surface point lies within c of a sample) the true distance d of

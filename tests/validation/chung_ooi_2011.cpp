@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Chung & Ooi (2011) benchmark tests of single-contact DEM force laws (Granular Matter 13:643-656,
 // doi 10.1007/s10035-011-0277-0), with the set-ups and analytic values of
 // shared/references/contact-physics.md §5. What each test checks and why its tolerance is what it

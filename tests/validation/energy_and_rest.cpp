@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Energy conservation of elastic collisions, the Hertz rest overlap under gravity, and the
 // Walton-Braun hysteretic spring's restitution (SPEC §3).
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Hertz-Mindlin with JKR cohesion (SPEC §3) against its closed forms
 // (shared/references/contact-physics.md §2 and §6, gamma the energy per surface):
 // zero-load contact radius a_0 = (9 pi gamma R*^2 / E*)^{1/3}, force -8/3 pi gamma R* when the

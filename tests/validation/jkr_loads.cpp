@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Which force each part of a JKR contact sees ([contact] jkr_friction_load, jkr_rolling_load,
 // jkr_stiffness), checked on the contact law itself against values computed here from the JKR
 // equations alone: the contact radius a from delta(a) = a^2/R* - sqrt(4 pi gamma a / E*) by

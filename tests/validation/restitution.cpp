@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Rebound restitution of green-pellet impacts (SPEC §2 pellet: G = 1.8 MPa, nu = 0.25,
 // rho = 3150 kg/m^3, R = 6 mm) against the pair's e, at impact speeds 0.1-5 m/s.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Rolling resistance (SPEC §3): EDEM's constant torque, the relative-velocity-dependent variant
 // and the elastic-plastic spring-dashpot (EPSD), on a sphere rolling on a plane.
 //

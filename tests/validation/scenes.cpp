@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Scene validation (issue: rolls, meshes, periodic slices, factories): each against geometry,
 // kinematics or a counting argument that does not use the engine.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Scene validation, continued (issue: rolls, meshes, belts, boxes, symmetry and periodic walls):
 // a faceted roll against the exact one, a belt against Coulomb sliding and rolling, boxes and a
 // symmetry wall against rigid-body kinematics, a periodic slice against the slice doubled.
