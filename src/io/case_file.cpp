@@ -519,7 +519,8 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
   set_pair_reach(m);
 
   // [screen]: walls, feed, sinks and domain from the plant's own terms.
-  const CaseContext ctx{path, std::filesystem::path(path).parent_path(), &mat_index, &m};
+  const CaseContext ctx{path, std::filesystem::path(path).parent_path(), &mat_index, &m,
+                        &c.warnings};
   if (screen) {
     TomlReader sr(*root.table("screen"), "screen", path);
     sr.string("materials", "");

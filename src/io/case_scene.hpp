@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <map>
 #include <string>
+#include <vector>
 
 #include "core/model.hpp"
 #include "io/toml_reader.hpp"
@@ -16,6 +17,7 @@ struct CaseContext {
   std::filesystem::path dir;                         // its folder: relative paths start here
   const std::map<std::string, std::uint16_t>* mats;  // material name -> index
   Model* model;
+  std::vector<std::string>* warnings = nullptr;  // the case's non-fatal findings
 };
 
 // A material named by `key`, or an error listing the defined ones.

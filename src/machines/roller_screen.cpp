@@ -126,6 +126,23 @@ void build_roller_screen(const CaseContext& ctx, TomlReader& r, Model& m) {
     sp.gaps = read_gaps(s);
     sp.diameter = 1e-3 * s.positive("roll_diameter_mm", 1e3 * default_d);
     sp.rpm = s.number("speed_rpm", default_rpm);
+    // Values no pellet screen uses are most often a unit typed wrong (metres for millimetres).
+    auto warn = [&](const std::string& key, const std::string& what) {
+      if (ctx.warnings)
+        ctx.warnings->push_back(fmt::format(
+            "{}:{}: {}: {}", s.node(key) ? source_file(*s.node(key), r.file()) : r.file(),
+            s.line_of(key), s.key_path(key), what));
+    };
+    for (const double g : sp.gaps)
+      if (g < 2e-3 || g > 60e-3)
+        warn(s.has("gaps_mm") ? "gaps_mm" : "gap_mm",
+             fmt::format("a gap of {:.4g} mm: roller screens for pellets use 2 to 60 mm", 1e3 * g));
+    if (sp.diameter < 30e-3 || sp.diameter > 300e-3)
+      warn("roll_diameter_mm",
+           fmt::format("rolls of {:.4g} mm: screens use 30 to 300 mm", 1e3 * sp.diameter));
+    if (std::fabs(sp.rpm) > 400.0 || sp.rpm == 0.0)
+      warn("speed_rpm",
+           fmt::format("{:.4g} rpm: screens turn their rolls at 10 to 400 rpm", sp.rpm));
     const double pitch = sp.diameter + *std::max_element(sp.gaps.begin(), sp.gaps.end());
     if (sp.length / static_cast<double>(sp.gaps.size()) < pitch)
       s.fail(
@@ -291,6 +308,22 @@ void build_roller_screen(const CaseContext& ctx, TomlReader& r, Model& m) {
   fac.seed = m.seed * 0x9E3779B97F4A7C15ull + 0x632BE59BD9B4E019ull;
   f.finish();
   fac.class_offset = static_cast<std::int32_t>(m.classes.size());
+  {  // Gaps that no pellet of the feed can pass, or that every pellet passes.
+    double dmin = 1e300, dmax_feed = 0.0, gmin = 1e300, gmax = 0.0;
+    for (const auto& c : fac.classes)
+      if (c.mass_fraction > 0.0) {
+        dmin = std::min(dmin, c.diameter);
+        dmax_feed = std::max(dmax_feed, c.diameter);
+      }
+    for (const auto& sp : specs)
+      for (const double g : sp.gaps) gmin = std::min(gmin, g), gmax = std::max(gmax, g);
+    if (ctx.warnings && dmax_feed > 0.0 && (gmax < dmin || gmin > dmax_feed))
+      ctx.warnings->push_back(fmt::format(
+          "{}: screen: the gaps ({:.4g} to {:.4g} mm) lie outside the feed's sizes ({:.4g} to "
+          "{:.4g} mm): {}",
+          r.file(), 1e3 * gmin, 1e3 * gmax, 1e3 * dmin, 1e3 * dmax_feed,
+          gmax < dmin ? "no pellet can pass any gap" : "every pellet passes every gap"));
+  }
   m.classes.insert(m.classes.end(), fac.classes.begin(), fac.classes.end());
   m.factories.push_back(fac);
 

@@ -127,3 +127,25 @@ TEST(RollerScreen, VariantsExtendTheBase) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(RollerScreen, WarnsOfValuesNoScreenUses) {
+  // The base case as shipped: no warning. A gap in metres where millimetres are meant, rolls of
+  // 0.075 mm, or gaps that every pellet of the feed passes: each a warning naming the key.
+  EXPECT_TRUE(pdem::load_case(base_case().string()).warnings.empty());
+  auto warned = [](const std::vector<std::string>& sets, const std::string& text) {
+    for (const auto& w : pdem::load_case(base_case().string(), sets).warnings)
+      if (w.find(text) != std::string::npos) return true;
+    return false;
+  };
+  EXPECT_TRUE(warned({"screen.sections.undersize.gap_mm=0.0088"},
+                     "screen.sections.undersize.gap_mm: a gap of 0.0088 mm"));
+  EXPECT_TRUE(warned({"screen.roll_diameter_mm=0.075"}, "rolls of 0.075 mm"));
+  EXPECT_TRUE(warned({"screen.speed_rpm=8000"}, "8000 rpm"));
+  EXPECT_TRUE(warned({"screen.sections.undersize.gap_mm=25", "screen.sections.onsize_14.gap_mm=25",
+                      "screen.sections.onsize_18.gap_mm=25"},
+                     "every pellet passes every gap"));
+}
+
+}  // namespace
