@@ -71,12 +71,35 @@ void set_path(toml::table& root, const std::string& path, toml::node&& value,
       node = t->get(seg);
     } else if (auto* a = node->as_array()) {
       char* end = nullptr;
-      const long idx = std::strtol(seg.c_str(), &end, 10);
-      if (*end != '\0' || idx < 0 || static_cast<std::size_t>(idx) >= a->size())
+      long idx = std::strtol(seg.c_str(), &end, 10);
+      if (end == seg.c_str() && *end != '\0') {
+        // An entry by name: a material (material.pellet.density) or a factory or sink by its
+        // name, an interaction by its pair in either order (interaction.pellet-steel.restitution).
+        idx = -1;
+        std::string names;
+        for (std::size_t k = 0; k < a->size() && idx < 0; ++k) {
+          const toml::table* e = a->get(k)->as_table();
+          if (!e) continue;
+          if (const auto* pr = e->get_as<toml::array>("pair"); pr && pr->size() == 2) {
+            const std::string p0 = pr->get(0)->value_or(std::string()),
+                              p1 = pr->get(1)->value_or(std::string());
+            names += (names.empty() ? "" : ", ") + p0 + "-" + p1;
+            if (seg == p0 + "-" + p1 || seg == p1 + "-" + p0) idx = static_cast<long>(k);
+          } else if (const auto n = e->get_as<std::string>("name")) {
+            names += (names.empty() ? "" : ", ") + n->get();
+            if (seg == n->get()) idx = static_cast<long>(k);
+          }
+        }
+        if (idx < 0)
+          throw CaseError(
+              where, line, path, fmt::format("no entry named '{}'", seg),
+              names.empty() ? "count from 0, e.g. particle[0].radius" : "entries here: " + names);
+      } else if (*end != '\0' || idx < 0 || static_cast<std::size_t>(idx) >= a->size()) {
         throw CaseError(
             where, line, path,
             fmt::format("'{}' is not an index of an array of {} entries", seg, a->size()),
             "count from 0, e.g. particle[0].radius");
+      }
       if (last) {
         a->replace(a->begin() + idx, std::move(value));
         return;

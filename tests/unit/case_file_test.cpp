@@ -346,3 +346,28 @@ TEST(CaseFile, InheritedPathsAreRelativeToTheFileThatWroteThem) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(CaseFile, OverridesNameEntriesAsUsersThinkOfThem) {
+  // interaction.<a>-<b> in either order, material.<name>: the same entries as by position.
+  const fs::path qs = fs::path(PDEM_SOURCE_DIR) / "cases" / "quickstart.toml";
+  const pdem::Case by_pos = pdem::load_case(qs.string(), {"interaction[1].restitution=0.2"});
+  const pdem::Case by_name =
+      pdem::load_case(qs.string(), {"interaction.steel-pellet.restitution=0.2"});
+  EXPECT_NE(by_pos.hash, by_name.hash);                         // the overrides' text differs ...
+  EXPECT_DOUBLE_EQ(by_name.model.pair(0, 1).restitution, 0.2);  // ... their effect does not
+  EXPECT_DOUBLE_EQ(by_pos.model.pair(0, 1).restitution, 0.2);
+  const pdem::Case dense = pdem::load_case(qs.string(), {"material.pellet.density=3300"});
+  EXPECT_DOUBLE_EQ(dense.model.materials[0].density, 3300.0);
+  try {
+    pdem::load_case(qs.string(), {"interaction.pellet-glass.restitution=0.2"});
+    ADD_FAILURE() << "an unknown pair was accepted";
+  } catch (const pdem::CaseError& e) {
+    EXPECT_NE(std::string(e.what()).find("entries here: pellet-pellet, pellet-steel"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+}  // namespace
