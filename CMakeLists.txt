@@ -1,6 +1,12 @@
 cmake_minimum_required(VERSION 3.25)
 project(pelletdem VERSION 0.1.0 LANGUAGES CXX)
 
+# `cmake --install build/release` puts pelletdem in ~/.local/bin unless a prefix is given
+# (cmake --install build/release --prefix /opt/pelletdem).
+if(CMAKE_INSTALL_PREFIX_INITIALIZED_TO_DEFAULT AND DEFINED ENV{HOME})
+  set(CMAKE_INSTALL_PREFIX "$ENV{HOME}/.local" CACHE PATH "install prefix" FORCE)
+endif()
+
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
@@ -85,3 +91,5 @@ endif()
 if(PDEM_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+install(TARGETS pelletdem RUNTIME DESTINATION bin)
