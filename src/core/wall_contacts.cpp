@@ -111,11 +111,8 @@ double element_distance(const Model& m, const State& s, std::uint32_t e, const V
   if (e < m.rect0()) return hit_plane(m.planes[e], x).dist;
   if (e < m.box0()) return hit_rect(m.rects[e - m.rect0()], x).dist;
   if (e < m.cyl0()) return hit_box(m.boxes[e - m.box0()], x).dist;
-  if (e < m.mesh_first(0)) {  // a faceted one lies inside: the exact distance is a lower bound
-    CylinderWall c = m.cylinders[e - m.cyl0()];
-    c.facets = 0;
-    return hit_cylinder(c, x, 0.0).dist;
-  }
+  // (A faceted cylinder: the distance to its round one, a lower bound of its own.)
+  if (e < m.mesh_first(0)) return hit_round(m.cylinders[e - m.cyl0()], x).dist;
   const std::size_t k = mesh_of(m, e);
   return triangle_distance(m.meshes[k], s.mesh_vertices[k], e - m.mesh_first(k), x);
 }

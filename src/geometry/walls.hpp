@@ -126,7 +126,7 @@ PDEM_HD inline WallHit hit_box(const BoxWall& w, const Vec3& x) {
 }
 
 // True when a sphere of radius r centred at x is clear of the curved surface, which is nearest:
-// what hit_cylinder() would find (the same operations up to its distance) without the rest of
+// what hit_round() would find (the same operations up to its distance) without the rest of
 // its work. False says nothing: the caller takes the whole hit. (A faceted cylinder lies inside
 // its exact one: clear of that, clear of it.)
 PDEM_HD inline bool clear_of_mantle(const CylinderWall& w, const Vec3& x, double r) {
@@ -136,57 +136,44 @@ PDEM_HD inline bool clear_of_mantle(const CylinderWall& w, const Vec3& x, double
   return std::fabs(h) <= w.half_length && rl >= w.radius && r - (rl - w.radius) < 0.0;
 }
 
-// The hit of a faceted cylinder (facets > 0) at time t: in the plane across the axis the nearest
-// point of the regular polygon (on the face of the sector the centre lies in, or its corner), then
-// mantle, end face, rim or inside as for the exact cylinder.
-PDEM_HD inline WallHit hit_prism(const CylinderWall& w, const Vec3& x, double t) {
-  constexpr double k_two_pi = 6.283185307179586;
-  const Vec3 d = x - w.center;
-  const double h = dot(d, w.axis);
-  const Vec3 rho = d - w.axis * h;
-  const double n_f = static_cast<double>(w.facets);
-  const double step = k_two_pi / n_f;
-  // The sector: faces centred at omega t + (k + 1/2) step.
-  const double turn = w.omega * t;
-  const double psi = std::atan2(dot(rho, w.e2), dot(rho, w.e1)) - turn;
-  const double k = std::floor(psi / step);
-  const double mid = turn + (k + 0.5) * step;
-  const Vec3 nk = w.e1 * std::cos(mid) + w.e2 * std::sin(mid);  // the face's outward normal
-  const Vec3 tk = cross(w.axis, nk);
-  const double apothem = w.radius * std::cos(0.5 * step), half = w.radius * std::sin(0.5 * step);
-  const double lambda = dot(rho, nk) - apothem;  // > 0: outside the polygon
-  const double u = dot(rho, tk);
-  const double uc = std::fmax(-half, std::fmin(half, u));
-  const Vec3 edge = nk * apothem + tk * uc;  // the polygon's nearest boundary point
+// The hit of a finite cylinder-like solid (a round or a faceted roll) from its cross-section: x
+// lies h along the axis, and in the plane across it the profile's nearest boundary point is
+// `boundary` (from the axis), `outside` from x (< 0 inside the profile), with the outward normal
+// `face_n` there when x is over a face (`over_face`; else the boundary point is a corner, or the
+// round profile's point itself). Then the curved (or faceted) surface, the end faces, the rims, or
+// for a centre inside the solid the nearer of the profile and the end.
+PDEM_HD inline WallHit hit_from_section(const CylinderWall& w, const Vec3& x, double h,
+                                        const Vec3& rho, const Vec3& boundary, double outside,
+                                        const Vec3& face_n, bool over_face) {
   const double ah = std::fabs(h);
   const double sh = h >= 0.0 ? 1.0 : -1.0;
   WallHit hit;
-  Vec3 q;
-  if (ah <= w.half_length && lambda >= 0.0) {  // a face or a corner line
-    q = w.center + w.axis * h + edge;
-    if (std::fabs(u) <= half) {  // over the face: its normal (exact, as for a rectangle)
-      hit.n = nk;
-      hit.dist = lambda;
+  Vec3 q;                                       // nearest surface point
+  if (ah <= w.half_length && outside >= 0.0) {  // the curved surface, a face or a corner line
+    q = w.center + w.axis * h + boundary;
+    if (over_face) {  // the face's normal (exact, as for a rectangle)
+      hit.n = face_n;
+      hit.dist = outside;
     } else {
       const Vec3 r = x - q;
       hit.dist = norm(r);
       hit.n = r / hit.dist;
     }
-  } else if (ah > w.half_length && lambda < 0.0) {  // end face
+  } else if (ah > w.half_length && outside <= 0.0) {  // end face
     q = w.center + w.axis * (sh * w.half_length) + rho;
     hit.n = w.axis * sh;
     hit.dist = ah - w.half_length;
-  } else if (ah > w.half_length) {  // rim: the end polygon's boundary
-    q = w.center + w.axis * (sh * w.half_length) + edge;
+  } else if (ah > w.half_length) {  // rim: the end profile's boundary
+    q = w.center + w.axis * (sh * w.half_length) + boundary;
     const Vec3 r = x - q;
     hit.dist = norm(r);
     hit.n = r / hit.dist;
-  } else {  // inside the solid: out through the nearer of the face and the end
-    const double to_face = -lambda, to_end = w.half_length - ah;
-    if (to_face <= to_end) {
-      q = w.center + w.axis * h + rho + nk * to_face;
-      hit.n = nk;
-      hit.dist = -to_face;
+  } else {  // centre inside the solid: out through the nearer of the profile and the end face
+    const double to_side = -outside, to_end = w.half_length - ah;
+    if (to_side <= to_end) {
+      q = w.center + w.axis * h + boundary;
+      hit.n = face_n;
+      hit.dist = -to_side;
     } else {
       q = w.center + w.axis * (sh * w.half_length) + rho;
       hit.n = w.axis * sh;
@@ -199,9 +186,9 @@ PDEM_HD inline WallHit hit_prism(const CylinderWall& w, const Vec3& x, double t)
   return hit;
 }
 
-// t: the time, for a faceted cylinder's pose (an exact one looks the same at every angle).
-PDEM_HD inline WallHit hit_cylinder(const CylinderWall& w, const Vec3& x, double t) {
-  if (w.facets > 0) return hit_prism(w, x, t);
+// The hit of the exact cylinder of w (its facets, if any, left out: the round one holds the
+// faceted one, so its distance is a lower bound of the faceted one's).
+PDEM_HD inline WallHit hit_round(const CylinderWall& w, const Vec3& x) {
   const Vec3 d = x - w.center;
   const double h = dot(d, w.axis);
   const Vec3 rho = d - w.axis * h;
@@ -213,39 +200,33 @@ PDEM_HD inline WallHit hit_cylinder(const CylinderWall& w, const Vec3& x, double
           ? rho / rl
           : normalized(tangential(
                 std::fabs(w.axis.x) < 0.9 ? Vec3{1.0, 0.0, 0.0} : Vec3{0.0, 1.0, 0.0}, w.axis));
-  const double ah = std::fabs(h);
-  const double sh = h >= 0.0 ? 1.0 : -1.0;
-  WallHit hit;
-  Vec3 q;                                       // nearest surface point
-  if (ah <= w.half_length && rl >= w.radius) {  // curved surface
-    q = w.center + w.axis * h + er * w.radius;
-    hit.n = er;
-    hit.dist = rl - w.radius;
-  } else if (ah > w.half_length && rl <= w.radius) {  // end face
-    q = w.center + w.axis * (sh * w.half_length) + rho;
-    hit.n = w.axis * sh;
-    hit.dist = ah - w.half_length;
-  } else if (ah > w.half_length) {  // rim edge
-    q = w.center + w.axis * (sh * w.half_length) + er * w.radius;
-    const Vec3 r = x - q;
-    hit.dist = norm(r);
-    hit.n = r / hit.dist;
-  } else {  // centre inside the solid: out through the nearer of mantle and end face
-    const double to_mantle = w.radius - rl, to_end = w.half_length - ah;
-    if (to_mantle <= to_end) {
-      q = w.center + w.axis * h + er * w.radius;
-      hit.n = er;
-      hit.dist = -to_mantle;
-    } else {
-      q = w.center + w.axis * (sh * w.half_length) + rho;
-      hit.n = w.axis * sh;
-      hit.dist = -to_end;
-    }
-  }
-  const Vec3 spin = w.axis * w.omega;
-  hit.velocity = cross(spin, q - w.center);
-  hit.omega = spin;
-  return hit;
+  return hit_from_section(w, x, h, rho, er * w.radius, rl - w.radius, er, true);
+}
+
+// The hit of a faceted cylinder (facets > 0) at time t: in the plane across the axis the nearest
+// point of the regular polygon, on the face of the sector the centre lies in or at its corner.
+// (Inside the polygon the centre lies over that face, so the face's point is the nearest.)
+PDEM_HD inline WallHit hit_prism(const CylinderWall& w, const Vec3& x, double t) {
+  constexpr double k_two_pi = 6.283185307179586;
+  const Vec3 d = x - w.center;
+  const double h = dot(d, w.axis);
+  const Vec3 rho = d - w.axis * h;
+  const double step = k_two_pi / static_cast<double>(w.facets);
+  // The sector: faces centred at omega t + (k + 1/2) step.
+  const double turn = w.omega * t;
+  const double psi = std::atan2(dot(rho, w.e2), dot(rho, w.e1)) - turn;
+  const double mid = turn + (std::floor(psi / step) + 0.5) * step;
+  const Vec3 nk = w.e1 * std::cos(mid) + w.e2 * std::sin(mid);  // the face's outward normal
+  const Vec3 tk = cross(w.axis, nk);
+  const double apothem = w.radius * std::cos(0.5 * step), half = w.radius * std::sin(0.5 * step);
+  const double u = dot(rho, tk);
+  const Vec3 boundary = nk * apothem + tk * std::fmax(-half, std::fmin(half, u));
+  return hit_from_section(w, x, h, rho, boundary, dot(rho, nk) - apothem, nk, std::fabs(u) <= half);
+}
+
+// t: the time, for a faceted cylinder's pose (an exact one looks the same at every angle).
+PDEM_HD inline WallHit hit_cylinder(const CylinderWall& w, const Vec3& x, double t) {
+  return w.facets > 0 ? hit_prism(w, x, t) : hit_round(w, x);
 }
 
 }  // namespace pdem
