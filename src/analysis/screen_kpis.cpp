@@ -118,9 +118,6 @@ nlohmann::json screen_kpis(const std::filesystem::path& dir, std::string* warnin
   if (status == "failed")
     throw std::runtime_error((dir / "run.json").string() + ": the run failed (" +
                              run.value("error", std::string("no reason recorded")) + ")");
-  if (run.value("simulated_time", 0.0) < run.value("streams_interval", 0.5))
-    throw std::runtime_error((dir / "run.json").string() + ": the run (" + status +
-                             ") has not finished its first time bin");
   if (status != "complete" && warning)
     *warning = fmt::format("the run is {} at {:.4g} s of {:.4g} s: indices over what it did",
                            status, run.value("simulated_time", 0.0), run.value("duration", 0.0));
