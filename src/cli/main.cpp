@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> sets;
   int threads = 0;
   bool quiet = false;
+  bool resume = false;
 
   auto* run = app.add_subcommand("run", "run a case file and write its results");
   run->add_option("case", case_path, "case file (TOML)")->required()->check(CLI::ExistingFile);
@@ -33,6 +34,9 @@ int main(int argc, char** argv) {
       ->check(pdem::cli::positive);
   run->add_option("--set", sets, "override a case key, e.g. --set simulation.dt=1e-7")->take_all();
   run->add_flag("--quiet,-q", quiet, "no progress line");
+  run->add_flag("--resume", resume,
+                "go on from the newest checkpoint in the output folder (the same case, possibly "
+                "with a longer duration): the same results as a run never stopped");
 
   auto* check = app.add_subcommand("check", "parse and validate a case file, run nothing");
   check->add_option("case", case_path, "case file (TOML)")->required()->check(CLI::ExistingFile);
@@ -103,6 +107,7 @@ int main(int argc, char** argv) {
         out_dir.empty() ? (std::filesystem::path("out") / c.model.name).string() : out_dir;
     opt.threads = threads;
     opt.quiet = quiet;
+    opt.resume = resume;
     const pdem::RunSummary r = pdem::run_case(c, opt);
     fmt::print("{}: {} steps, {:.3g} particle-steps/s, {:.2f} s wall -> {}/run.json{}\n", case_path,
                r.steps, r.wall_seconds > 0 ? r.particle_steps / r.wall_seconds : 0.0,

@@ -36,6 +36,9 @@ struct OutputSpec {
   double vtk_interval = 0.0;                // s, 0: no ParaView output
   std::string mesh_forces_csv;              // empty: none
   double mesh_forces_interval = 0.0;        // s
+  // s, simulated time between checkpoints (0: only at the end and on SIGINT/SIGTERM)
+  double checkpoint_interval = 5.0;
+  int keep_checkpoints = 2;  // the newest so many are kept; 0: no checkpoints
 };
 
 struct Model {

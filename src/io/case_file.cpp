@@ -23,7 +23,7 @@ namespace {
 // What `run`, `kpis` and `report` write in a run's folder themselves.
 constexpr const char* k_run_files[] = {
     "run.json", "classes.csv", "collected.csv", "performance.csv", "particles.pvd", "walls.pvd",
-    "vtk",      "kpis.json",   "partition.csv", "report.html",     "charts.json"};
+    "vtk",      "kpis.json",   "partition.csv", "report.html",     "charts.json",   "checkpoints"};
 
 std::string fnv1a_hex(const std::string& bytes) {
   std::uint64_t h = 1469598103934665603ull;
@@ -600,6 +600,11 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
       out.fail("mesh_forces_csv", "the case has no mesh wall whose force it could record");
     m.record_mesh_forces = true;
   }
+  m.output.checkpoint_interval = out.positive("checkpoint_interval", 5.0, true);
+  if (const std::uint64_t keep = out.integer("keep_checkpoints", 2); keep <= 1000)
+    m.output.keep_checkpoints = static_cast<int>(keep);
+  else
+    out.fail("keep_checkpoints", "must be 0 (no checkpoints) to 1000");
   {  // Two outputs in one file would lose one of them without a word.
     const std::pair<const char*, const std::string*> named[] = {
         {"particles_csv", &m.output.particles_csv},

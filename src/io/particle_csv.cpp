@@ -19,6 +19,20 @@ ParticleCsv::ParticleCsv(const std::string& path) : path_(path) {
   if (std::fputs("t,id,x,y,z,vx,vy,vz,wx,wy,wz,fx,fy,fz,tx,ty,tz,radius\n", f_) < 0 ||
       std::fflush(f_) != 0)
     throw std::runtime_error("cannot write " + path);
+  bytes_ = static_cast<std::uint64_t>(std::ftell(f_));
+}
+
+ParticleCsv::ParticleCsv(const std::string& path, std::uint64_t bytes) : path_(path) {
+  std::error_code ec;
+  const auto have = std::filesystem::file_size(path, ec);
+  if (ec || have < bytes)
+    throw std::runtime_error(
+        fmt::format("cannot resume {}: it holds {} bytes, the checkpoint expects at least {}", path,
+                    ec ? 0 : have, bytes));
+  std::filesystem::resize_file(path, bytes, ec);
+  f_ = ec ? nullptr : std::fopen(path.c_str(), "a");
+  if (!f_) throw std::runtime_error("cannot write " + path);
+  bytes_ = bytes;
 }
 
 ParticleCsv::~ParticleCsv() {
@@ -45,6 +59,7 @@ void ParticleCsv::write(const State& s) {
   }
   if (std::fwrite(buf.data(), 1, buf.size(), f_) != buf.size() || std::fflush(f_) != 0)
     throw std::runtime_error("cannot write " + path_ + " (disk full?)");
+  bytes_ += buf.size();
 }
 
 }  // namespace pdem

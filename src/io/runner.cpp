@@ -12,6 +12,7 @@
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <type_traits>
 
 #include "core/big_vector.hpp"
@@ -19,6 +20,7 @@
 #include "core/step.hpp"
 #include "core/wall_contacts.hpp"
 #include "io/atomic_file.hpp"
+#include "io/checkpoint.hpp"
 #include "io/particle_csv.hpp"
 #include "io/vtk_writer.hpp"
 #include "pelletdem/version.hpp"
@@ -242,33 +244,40 @@ nlohmann::json run_json(const Case& c, const State& s, const RunSummary& r, int 
   return j;
 }
 
-// The time loop of run_case(), with its outputs.
-void run_steps(const Case& c, const RunOptions& opt, State& s, RunSummary& r, int threads) {
+// The time loop of run_case(), with its outputs. `rc` holds the runner's counters: fresh, or
+// those of the checkpoint the run resumes from (whose outputs it then goes on writing).
+void run_steps(const Case& c, const RunOptions& opt, State& s, RunCounters& rc, RunSummary& r,
+               int threads, bool resumed) {
   const Model& m = c.model;
   namespace fs = std::filesystem;
   const fs::path out(opt.out_dir);
   std::unique_ptr<ParticleCsv> csv;
-  if (!m.output.particles_csv.empty())
-    csv = std::make_unique<ParticleCsv>((out / m.output.particles_csv).string());
-
+  if (!m.output.particles_csv.empty()) {
+    const std::string path = (out / m.output.particles_csv).string();
+    csv = resumed ? std::make_unique<ParticleCsv>(path, rc.particles_csv_bytes)
+                  : std::make_unique<ParticleCsv>(path);
+  }
   const std::int64_t nsteps = static_cast<std::int64_t>(std::ceil(m.duration / m.dt - 1e-9));
-  std::int64_t out_k = 0;  // index of the next particle output
   auto maybe_output = [&] {
     if (!csv) return;
-    const double next = static_cast<double>(out_k) * m.output.particles_interval;
+    const double next = static_cast<double>(rc.particles_out) * m.output.particles_interval;
     if (s.time + 0.5 * m.dt >= next) {
       finish_step(m, s);
       csv->write(s);
-      out_k = static_cast<std::int64_t>(std::floor(s.time / m.output.particles_interval + 0.5)) + 1;
+      rc.particles_out =
+          static_cast<std::int64_t>(std::floor(s.time / m.output.particles_interval + 0.5)) + 1;
     }
+    rc.particles_csv_bytes = csv->bytes();
   };
   std::unique_ptr<VtkSeries> vtk;
-  if (m.output.vtk_interval > 0.0) vtk = std::make_unique<VtkSeries>(out);
-  double next_vtk = 0.0;
+  if (m.output.vtk_interval > 0.0) {
+    vtk = std::make_unique<VtkSeries>(out);
+    if (resumed) vtk->restore(rc.vtk_particles, rc.vtk_walls);
+  }
   auto maybe_vtk = [&] {
-    if (!vtk || s.time + 0.5 * m.dt < next_vtk) return;
+    if (!vtk || s.time + 0.5 * m.dt < rc.next_vtk) return;
     finish_step(m, s);
-    next_vtk += m.output.vtk_interval;
+    rc.next_vtk += m.output.vtk_interval;
     if (s.removed_pending == 0) {
       vtk->write_particles(s.time, s.p);
     } else {  // leave out the collected and lost particles still in the arrays
@@ -286,31 +295,36 @@ void run_steps(const Case& c, const RunOptions& opt, State& s, RunSummary& r, in
     walls.plane_size = norm(m.domain_max - m.domain_min);
     walls.plane_center = (m.domain_min + m.domain_max) * 0.5;
     vtk->write_walls(s.time, walls);
+    rc.vtk_particles = vtk->particle_frame_list();
+    rc.vtk_walls = vtk->wall_frame_list();
   };
   // The force on every mesh (mesh_reactions()), one row per mesh and output time.
-  std::string mesh_rows = "time_s,mesh,fx_N,fy_N,fz_N,contacts\n";
-  std::int64_t mesh_k = 0;  // index of the next row time
+  if (!resumed) rc.mesh_rows = "time_s,mesh,fx_N,fy_N,fz_N,contacts\n";
   // A row when one is due; the file (rewritten whole) when `write` asks for it.
   auto maybe_mesh_forces = [&](bool write) {
     if (m.output.mesh_forces_csv.empty()) return;
-    const double next = static_cast<double>(mesh_k) * m.output.mesh_forces_interval;
+    const double next = static_cast<double>(rc.mesh_out) * m.output.mesh_forces_interval;
     if (s.time + 0.5 * m.dt >= next) {
       finish_step(m, s);
       const std::vector<MeshReaction> rs = mesh_reactions(m, s);
       for (std::size_t k = 0; k < rs.size(); ++k)
-        mesh_rows += fmt::format("{:.9g},{},{:.9g},{:.9g},{:.9g},{}\n", s.time, m.meshes[k].name,
-                                 rs[k].force.x, rs[k].force.y, rs[k].force.z, rs[k].contacts);
-      mesh_k =
+        rc.mesh_rows += fmt::format("{:.9g},{},{:.9g},{:.9g},{:.9g},{}\n", s.time, m.meshes[k].name,
+                                    rs[k].force.x, rs[k].force.y, rs[k].force.z, rs[k].contacts);
+      rc.mesh_out =
           static_cast<std::int64_t>(std::floor(s.time / m.output.mesh_forces_interval + 0.5)) + 1;
     }
-    if (write) write_file_atomic(out / m.output.mesh_forces_csv, mesh_rows);
+    if (write) write_file_atomic(out / m.output.mesh_forces_csv, rc.mesh_rows);
   };
-  maybe_output();
-  maybe_vtk();
-  maybe_mesh_forces(false);
-  double next_streams = m.output.streams_interval;
+  if (!resumed) {
+    maybe_output();
+    maybe_vtk();
+    maybe_mesh_forces(false);
+    rc.next_streams = m.output.streams_interval;
+    rc.next_checkpoint = m.output.checkpoint_interval;
+  }
   // The tables, and run.json with them, so that a killed run's folder says how far it got and
   // its tables and balance agree.
+  std::string last_checkpoint;  // file name, for run.json
   auto write_tables = [&](const char* status) {
     finish_step(m, s);
     if (!m.factories.empty()) write_file_atomic(out / "classes.csv", classes_csv(m, s));
@@ -318,36 +332,70 @@ void run_steps(const Case& c, const RunOptions& opt, State& s, RunSummary& r, in
       write_file_atomic(out / m.output.streams_csv, streams_csv(m, s));
       write_file_atomic(out / "collected.csv", collected_csv(m, s));
     }
-    write_file_atomic(out / "run.json", run_json(c, s, r, threads, status).dump(2) + "\n");
+    nlohmann::json j = run_json(c, s, r, threads, status);
+    if (!last_checkpoint.empty()) {
+      j["checkpoint"] = last_checkpoint;
+      // This session's checkpoints: how many, the seconds spent writing them, the last one's size.
+      j["checkpoint_writes"] = {{"count", r.checkpoints},
+                                {"seconds", r.checkpoint_seconds},
+                                {"last_bytes", r.checkpoint_bytes}};
+    }
+    if (resumed) j["resumed_from_time"] = r.resumed_from;
+    write_file_atomic(out / "run.json", j.dump(2) + "\n");
   };
 
   const bool tty = isatty(STDERR_FILENO) != 0;
-  const auto t0 = std::chrono::steady_clock::now();
+  // Wall time counts on from the sessions before a resumption.
+  const auto t0 = std::chrono::steady_clock::now() -
+                  std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                      std::chrono::duration<double>(rc.wall_seconds));
+  auto wall = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
   // performance.csv: cumulative wall time and work at each streams bin, so that the cost of any
   // window of the run (e.g. after the fill) can be read off; rewritten with the tables.
   // Then the seconds of each named phase of the step so far (`<phase>_s`: run.json's timings at
   // the last row), so that a window's cost can be split (how much the rebuilds take, say).
-  std::string perf =
-      "time_s,wall_s,particles,steps,particle_steps,neighbour_rebuilds,pair_list_entries";
-  for (const char* name : k_phase_names) perf += fmt::format(",{}_s", name);
-  perf += '\n';
-  std::int64_t perf_steps = -1;  // steps at the last row
+  if (!resumed) {
+    rc.performance =
+        "time_s,wall_s,particles,steps,particle_steps,neighbour_rebuilds,pair_list_entries";
+    for (const char* name : k_phase_names) rc.performance += fmt::format(",{}_s", name);
+    rc.performance += '\n';
+  }
   auto perf_row = [&] {
-    if (r.steps == perf_steps) return;
-    perf_steps = r.steps;
-    perf += fmt::format(
-        "{:.6g},{:.6f},{},{},{:.0f},{},{}", s.time,
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
-        particles_in_domain(s), r.steps, r.particle_steps, s.rebuilds, s.pairs.j.size());
-    for (const double sec : s.phase_seconds) perf += fmt::format(",{:.6f}", sec);
-    perf += '\n';
-    write_file_atomic(out / "performance.csv", perf);
+    if (r.steps == rc.performance_steps) return;
+    rc.performance_steps = r.steps;
+    rc.performance +=
+        fmt::format("{:.6g},{:.6f},{},{},{:.0f},{},{}", s.time, wall(), particles_in_domain(s),
+                    r.steps, r.particle_steps, s.rebuilds, s.pairs.j.size());
+    for (const double sec : s.phase_seconds) rc.performance += fmt::format(",{:.6f}", sec);
+    rc.performance += '\n';
+    write_file_atomic(out / "performance.csv", rc.performance);
   };
-  perf_row();
+  if (!resumed) perf_row();
+  // A checkpoint of the state after this step (its deferred half-kick finished first, which
+  // changes no bit of what follows), with run.json rewritten to name it.
+  auto checkpoint = [&](const char* status) {
+    if (m.output.keep_checkpoints <= 0) return;
+    finish_step(m, s);
+    r.wall_seconds = wall();
+    rc.steps = r.steps;
+    rc.particle_steps = r.particle_steps;
+    rc.wall_seconds = r.wall_seconds;
+    const auto w0 = std::chrono::steady_clock::now();
+    const fs::path file = write_checkpoint(out, c, s, rc, m.output.keep_checkpoints);
+    r.checkpoint_seconds +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+    r.checkpoints += 1;
+    std::error_code ec;
+    r.checkpoint_bytes = fs::file_size(file, ec);
+    last_checkpoint = fs::relative(file, out).generic_string();
+    write_tables(status);
+  };
   auto last_report = t0;
-  std::int64_t last_steps = 0;
+  std::int64_t last_steps = r.steps;
   double rate_ema = 0.0;  // steps per wall second, recent
-  for (std::int64_t k = 0; k < nsteps && !g_stop; ++k) {
+  while (s.step < nsteps && !g_stop) {
     // The second half-kick joins the next step's first pass; every output finishes it first.
     step(m, s, /*defer_kick=*/true);
     r.steps += 1;
@@ -355,18 +403,23 @@ void run_steps(const Case& c, const RunOptions& opt, State& s, RunSummary& r, in
     maybe_output();
     maybe_vtk();
     maybe_mesh_forces(false);
-    if (s.time + 0.5 * m.dt >= next_streams) {  // a finished time bin: tables on disk
-      r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (s.time + 0.5 * m.dt >= rc.next_streams) {  // a finished time bin: tables on disk
+      r.wall_seconds = wall();
       write_tables("running");
       maybe_mesh_forces(true);
       perf_row();
-      next_streams += m.output.streams_interval;
+      rc.next_streams += m.output.streams_interval;
     }
-    if ((k & 63) == 0 && !opt.quiet) {
+    if (m.output.checkpoint_interval > 0.0 && s.time + 0.5 * m.dt >= rc.next_checkpoint &&
+        s.step < nsteps) {
+      while (rc.next_checkpoint <= s.time + 0.5 * m.dt)
+        rc.next_checkpoint += m.output.checkpoint_interval;
+      checkpoint("running");
+    }
+    if ((r.steps & 63) == 0 && !opt.quiet) {
       const auto now = std::chrono::steady_clock::now();
       const double since = std::chrono::duration<double>(now - last_report).count();
-      const double el = std::chrono::duration<double>(now - t0).count();
-      if (el > 3.0 && since >= (tty ? 1.0 : 60.0)) {
+      if (wall() - rc.wall_seconds > 3.0 && since >= (tty ? 1.0 : 60.0)) {
         // The ETA from the recent rate (the last ~30 s of wall time), not the average since the
         // start: a filling screen slows as its particles multiply.
         const double recent = static_cast<double>(r.steps - last_steps) / since;
@@ -375,7 +428,7 @@ void run_steps(const Case& c, const RunOptions& opt, State& s, RunSummary& r, in
         last_report = now;
         last_steps = r.steps;
         const double rate = rate_ema;
-        const double eta = static_cast<double>(nsteps - r.steps) / rate;
+        const double eta = static_cast<double>(nsteps - s.step) / rate;
         fmt::print(stderr, "{}t = {:.4g} / {:.4g} s  particles {}  {:.0f} steps/s  ETA {}{}",
                    tty ? "\r" : "", s.time, m.duration, particles_in_domain(s), rate,
                    format_duration(eta), tty ? "   " : "\n");
@@ -384,11 +437,13 @@ void run_steps(const Case& c, const RunOptions& opt, State& s, RunSummary& r, in
   }
   finish_step(m, s);
   if (!opt.quiet && tty && last_report != t0) fmt::print(stderr, "\n");
-  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.wall_seconds = wall();
   r.interrupted = g_stop != 0;
-  write_tables(r.interrupted ? "interrupted" : "complete");
+  const char* status = r.interrupted ? "interrupted" : "complete";
+  write_tables(status);
   maybe_mesh_forces(true);
-  perf_row();  // the end, unless a bin just ended there
+  perf_row();          // the end, unless a bin just ended there
+  checkpoint(status);  // where an interrupted run resumes, or a finished one goes on longer
 }
 
 }  // namespace
@@ -403,16 +458,39 @@ RunSummary run_case(const Case& c, const RunOptions& opt) {
     throw std::runtime_error("cannot make the output folder " + out.string() + ": " + ec.message());
 
   State s;
-  for (const auto& pi : c.particles) add_particle(m, s, pi);
-  initialize(m, s);
-
+  RunCounters rc;
   RunSummary r;
-  write_file_atomic(out / "run.json", run_json(c, s, r, threads, "running").dump(2) + "\n");
+  bool resumed = false;
+  if (opt.resume) {
+    std::optional<LoadedCheckpoint> ck = load_checkpoint(out, c);
+    if (!ck)
+      throw std::runtime_error(fmt::format(
+          "--resume: {} holds no checkpoint (the run wrote none before it stopped, or it is "
+          "another folder); run the case without --resume",
+          (out / "checkpoints").string()));
+    for (const auto& why : ck->skipped)
+      fmt::print(stderr, "warning: skipped a checkpoint that does not read back: {}\n", why);
+    s = std::move(ck->state);
+    rc = std::move(ck->counters);
+    r.steps = rc.steps;
+    r.particle_steps = rc.particle_steps;
+    r.wall_seconds = rc.wall_seconds;
+    r.resumed_from = s.time;
+    resumed = true;
+    if (!opt.quiet)
+      fmt::print(stderr, "resuming from {} at t = {:.6g} s (step {})\n",
+                 fs::relative(ck->file, out).generic_string(), s.time, s.step);
+  } else {
+    for (const auto& pi : c.particles) add_particle(m, s, pi);
+    initialize(m, s);
+    write_file_atomic(out / "run.json", run_json(c, s, r, threads, "running").dump(2) + "\n");
+  }
+  r.resumed = resumed;
   g_stop = 0;
   auto old_int = std::signal(SIGINT, on_signal);
   auto old_term = std::signal(SIGTERM, on_signal);
   try {
-    run_steps(c, opt, s, r, threads);
+    run_steps(c, opt, s, rc, r, threads, resumed);
   } catch (const std::exception& e) {
     // The folder says the run failed and why (if it can still be written).
     std::signal(SIGINT, old_int);

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// Running a loaded case to its end: outputs, progress line, run.json, clean stop on a signal.
+// Running a loaded case to its end: outputs, progress line, run.json, checkpoints, clean stop on
+// a signal, resumption.
 #pragma once
 
 #include <string>
@@ -12,6 +13,8 @@ struct RunOptions {
   std::string out_dir;  // created if missing
   int threads = 0;      // 0: OpenMP default
   bool quiet = false;   // no progress line
+  // Go on from the newest valid checkpoint in out_dir (io/checkpoint.hpp) instead of the start.
+  bool resume = false;
 };
 
 struct RunSummary {
@@ -19,6 +22,11 @@ struct RunSummary {
   double wall_seconds = 0.0;
   double particle_steps = 0.0;
   bool interrupted = false;
+  bool resumed = false;                // it went on from a checkpoint
+  int checkpoints = 0;                 // written by this session
+  double checkpoint_seconds = 0.0;     // spent writing them
+  std::uint64_t checkpoint_bytes = 0;  // size of the last
+  double resumed_from = 0.0;           // s, the checkpoint's time
 };
 
 RunSummary run_case(const Case& c, const RunOptions& opt);

@@ -462,6 +462,13 @@ fs::path VtkSeries::write_walls(double time, const VtkWalls& walls) {
   return dir_ / rel;
 }
 
+void VtkSeries::restore(Frames particles, Frames walls) {
+  particles_.frames = std::move(particles);
+  walls_.frames = std::move(walls);
+  write_pvd(particles_);
+  write_pvd(walls_);
+}
+
 void VtkSeries::write_pvd(const Series& s) const {
   std::string xml =
       "<?xml version=\"1.0\"?>\n"

@@ -102,6 +102,12 @@ class VtkSeries {
   // Write <dir>/vtk/<walls_base>_<k>.vtp, then rewrite <dir>/<walls_base>.pvd.
   std::filesystem::path write_walls(double time, const VtkWalls& walls);
 
+  using Frames = std::vector<std::pair<double, std::string>>;  // (time, file relative to dir)
+  const Frames& particle_frame_list() const { return particles_.frames; }
+  const Frames& wall_frame_list() const { return walls_.frames; }
+  // A resumed run's series: the frames its checkpoint knew, the .pvd indices rewritten to them.
+  void restore(Frames particles, Frames walls);
+
   std::size_t particle_frames() const { return particles_.frames.size(); }
   std::size_t wall_frames() const { return walls_.frames.size(); }
   const std::filesystem::path& dir() const { return dir_; }

@@ -14,6 +14,7 @@
 #include "analysis/doe_report.hpp"
 #include "io/case_error.hpp"
 #include "io/case_file.hpp"
+#include "io/checkpoint.hpp"
 #include "report/report.hpp"
 #include "study/launcher.hpp"
 #include "study/run_folder.hpp"
@@ -124,6 +125,16 @@ FolderState folder_state(const StudyRun& r, const CheckedRun& c) {
   return FolderState::finished;
 }
 
+bool resumable(const StudyRun& r, const CheckedRun& c) {
+  if (list_checkpoints(r.dir).empty()) return false;
+  try {
+    const RunFolder f = read_run_folder(r.dir);
+    return f.run.is_object() && f.run.value("case_hash", "") == c.hash;
+  } catch (const std::exception&) {
+    return false;  // run.json unreadable: start afresh
+  }
+}
+
 Collected collect_results(const Study& s, const std::vector<StudyRun>& runs) {
   Collected out;
   std::string t;
@@ -211,6 +222,7 @@ int run_study(const Study& s, const RunRequest& req, Cluster& cluster) {
       cluster.mpi() ? fmt::format("rank {}/{}: ", cluster.rank(), cluster.size()) : "";
   int kept = 0, partial = 0, changed = 0;
   std::vector<std::size_t> todo;
+  std::vector<char> resume(all.size(), 0);  // half-finished with a checkpoint of this very case
   for (std::size_t i : mine) {
     switch (folder_state(all[i], checked[i])) {
       case FolderState::finished:
@@ -218,6 +230,7 @@ int run_study(const Study& s, const RunRequest& req, Cluster& cluster) {
         continue;
       case FolderState::partial:
         ++partial;
+        resume[i] = resumable(all[i], checked[i]);
         break;
       case FolderState::changed:
         ++changed;
@@ -234,9 +247,12 @@ int run_study(const Study& s, const RunRequest& req, Cluster& cluster) {
   const int threads = req.threads > 0 ? req.threads : threads_per_child(cores, jobs);
   fmt::print(
       "{}doe run {}: {} of {} runs here: {} finished (kept), {} half-finished and {} with "
-      "changed settings (redone), {} to run; {} at a time, {} thread{} each\n",
+      "changed settings (redone), {} to run; {} at a time, {} thread{} each{}\n",
       who, s.name, mine.size(), all.size(), kept, partial, changed, todo.size(), jobs, threads,
-      threads == 1 ? "" : "s");
+      threads == 1 ? "" : "s",
+      partial > 0 ? fmt::format("; {} of the half-finished go on from their checkpoints",
+                                std::count(resume.begin(), resume.end(), 1))
+                  : "");
   std::fflush(stdout);
 
   std::vector<ChildJob> children;
@@ -248,14 +264,16 @@ int run_study(const Study& s, const RunRequest& req, Cluster& cluster) {
       j.args.push_back("--set");
       j.args.push_back(o);
     }
-    j.log = all[i].dir / "log.txt";
+    if (resume[i]) j.args.push_back("--resume");
+    j.log = all[i].dir / (resume[i] ? "log_resumed.txt" : "log.txt");
     children.push_back(std::move(j));
   }
   int failed = 0, done = 0;
   const auto t0 = std::chrono::steady_clock::now();
   const auto on_start = [&](std::size_t k) {
     const StudyRun& r = all[todo[k]];
-    fs::remove_all(r.dir);  // a half-finished folder starts afresh
+    if (resume[todo[k]]) return;  // it goes on where its checkpoint left it
+    fs::remove_all(r.dir);        // other half-finished folders start afresh
     fs::create_directories(r.dir);
     write_text(r.dir / "study_run.json", study_run_json(s, r, checked[todo[k]]).dump(2) + "\n");
   };
@@ -277,7 +295,8 @@ int run_study(const Study& s, const RunRequest& req, Cluster& cluster) {
                format_seconds(el),
                done == static_cast<int>(todo.size()) ? "0s" : format_seconds(eta));
     if (!ok && !stopped)
-      fmt::print("{}  {}: {}\n", who, (r.dir / "log.txt").string(), last_line(r.dir / "log.txt"));
+      fmt::print("{}  {}: {}\n", who, children[e.index].log.string(),
+                 last_line(children[e.index].log));
     std::fflush(stdout);
   };
   const bool complete = run_jobs(children, jobs, on_start, on_end);

@@ -25,10 +25,13 @@ std::vector<CheckedRun> check_runs(const Study& s, const std::vector<StudyRun>& 
 enum class FolderState {
   absent,    // never started
   finished,  // run.json "complete" for this very case (hash), kpis.json there for a screen
-  partial,   // started but not finished: wiped and redone
+  partial,   // started but not finished: resumed from its checkpoint (resumable()), else redone
   changed,   // finished, but for other settings (the study or its base changed): redone
 };
 FolderState folder_state(const StudyRun& r, const CheckedRun& c);
+// A half-finished folder that `doe run` resumes (run --resume) instead of starting afresh: its
+// run.json is of this very case (hash) and it holds a checkpoint.
+bool resumable(const StudyRun& r, const CheckedRun& c);
 
 struct RunRequest {
   int jobs = 1;           // children at once on this machine (per rank under MPI)

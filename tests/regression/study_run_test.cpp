@@ -102,23 +102,36 @@ TEST(studyRun, ResumeKeepsFinishedRunsAndRedoesHalfFinishedOnes) {
   ASSERT_EQ(run(k_exe + " doe run " + study.string(), dir / "log.txt"), 0) << read(dir / "log.txt");
   const fs::path runs = dir / "study" / "runs";
   std::ofstream(runs / "run_1" / "marker.txt") << "kept\n";
-  // run_2 stopped in the middle: run.json says "running", a stray file lies there.
+  // run_2 stopped after a checkpoint: run.json says "running", a stray file lies there; it goes
+  // on from its checkpoint (its files kept). run_5 stopped before its first: redone afresh.
   std::string rj = read(runs / "run_2" / "run.json");
   rj.replace(rj.find("\"complete\""), 10, "\"running\"");
   std::ofstream(runs / "run_2" / "run.json") << rj;
   std::ofstream(runs / "run_2" / "stray.txt") << "half\n";
+  {
+    std::string rj5 = read(runs / "run_5" / "run.json");
+    rj5.replace(rj5.find("\"complete\""), 10, "\"running\"");
+    std::ofstream(runs / "run_5" / "run.json") << rj5;
+    std::ofstream(runs / "run_5" / "stray.txt") << "half\n";
+    fs::remove_all(runs / "run_5" / "checkpoints");
+  }
   // run_3 never wrote run.json; run_4 is gone.
   fs::remove(runs / "run_3" / "run.json");
   fs::remove_all(runs / "run_4");
   ASSERT_EQ(run(k_exe + " doe run " + study.string(), dir / "log.txt"), 0) << read(dir / "log.txt");
   const std::string log = read(dir / "log.txt");
-  EXPECT_NE(log.find("5 of 5 runs here: 2 finished (kept), 2 half-finished and 0 with changed "
-                     "settings (redone), 3 to run"),
+  EXPECT_NE(log.find("5 of 5 runs here: 1 finished (kept), 3 half-finished and 0 with changed "
+                     "settings (redone), 4 to run"),
             std::string::npos)
       << log;
   EXPECT_TRUE(fs::exists(runs / "run_1" / "marker.txt"));
-  EXPECT_FALSE(fs::exists(runs / "run_2" / "stray.txt"));
-  for (int k = 2; k <= 4; ++k)
+  EXPECT_NE(log.find("1 of the half-finished go on from their checkpoints"), std::string::npos)
+      << log;
+  EXPECT_TRUE(fs::exists(runs / "run_2" / "stray.txt"));
+  EXPECT_TRUE(
+      nlohmann::json::parse(read(runs / "run_2" / "run.json")).contains("resumed_from_time"));
+  EXPECT_FALSE(fs::exists(runs / "run_5" / "stray.txt"));
+  for (int k = 2; k <= 5; ++k)
     EXPECT_EQ(
         nlohmann::json::parse(read(runs / ("run_" + std::to_string(k)) / "run.json"))["status"],
         "complete");
