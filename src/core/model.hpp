@@ -75,6 +75,10 @@ struct Model {
   // at the cells around the few that did and rebuilds only when one of them touches a particle
   // it is not listed with (false: every such move rebuilds, the classic Verlet test).
   bool skin_check_local = true;
+  // Guards (core/guards.hpp), 0: off. A particle may move at most this share of its radius in
+  // one step, and two particles may overlap by at most this share of the smaller radius.
+  double guard_step_fraction = 0.5;
+  double guard_overlap_fraction = 0.5;
   std::uint64_t seed = 0;
   // Keep the force of every mesh contact (State::mesh_contact_force) for mesh_reactions(): set
   // by [output] mesh_forces_csv, or by a caller that reads the forces itself.

@@ -16,6 +16,7 @@
 #include <type_traits>
 
 #include "core/big_vector.hpp"
+#include "core/guards.hpp"
 #include "core/pair_forces.hpp"
 #include "core/step.hpp"
 #include "core/wall_contacts.hpp"
@@ -324,7 +325,8 @@ void run_steps(const Case& c, const RunOptions& opt, State& s, RunCounters& rc, 
   }
   // The tables, and run.json with them, so that a killed run's folder says how far it got and
   // its tables and balance agree.
-  std::string last_checkpoint;  // file name, for run.json
+  std::string last_checkpoint = r.resumed_checkpoint;  // file name, for run.json
+  double checkpoint_time = r.resumed_from;             // s, its time
   auto write_tables = [&](const char* status) {
     finish_step(m, s);
     if (!m.factories.empty()) write_file_atomic(out / "classes.csv", classes_csv(m, s));
@@ -390,7 +392,31 @@ void run_steps(const Case& c, const RunOptions& opt, State& s, RunCounters& rc, 
     std::error_code ec;
     r.checkpoint_bytes = fs::file_size(file, ec);
     last_checkpoint = fs::relative(file, out).generic_string();
+    checkpoint_time = s.time;
     write_tables(status);
+  };
+  // The guards (core/guards.hpp) every 32 steps: a run gone wrong stops with a diagnosis, the
+  // particles as they were then (failure_particles.vtp, for ParaView) and the last checkpoint
+  // named, instead of writing nonsense to its end.
+  auto guard = [&] {
+    const std::optional<std::string> finding = check_guards(m, s);
+    if (!finding) return;
+    std::string saved;
+    try {
+      write_particles_vtp(out / "failure_particles.vtp", s.time, s.p);
+      saved = "; the particles at that moment: failure_particles.vtp";
+    } catch (const std::exception&) {
+    }
+    if (last_checkpoint.empty())
+      throw std::runtime_error(fmt::format(
+          "the run went wrong: {}{}. No checkpoint was written before it: correct the case (a "
+          "smaller simulation.dt, stiffer materials, a gentler start) and rerun it",
+          *finding, saved));
+    throw std::runtime_error(fmt::format(
+        "the run went wrong: {}{}. The last checkpoint before it is {} (t = {:.6g} s): start the "
+        "corrected case (a smaller simulation.dt, ...) from it with --from-checkpoint {}, or rerun "
+        "it",
+        *finding, saved, last_checkpoint, checkpoint_time, (out / last_checkpoint).string()));
   };
   auto last_report = t0;
   std::int64_t last_steps = r.steps;
@@ -403,6 +429,7 @@ void run_steps(const Case& c, const RunOptions& opt, State& s, RunCounters& rc, 
     maybe_output();
     maybe_vtk();
     maybe_mesh_forces(false);
+    if ((r.steps & 31) == 0) guard();
     if (s.time + 0.5 * m.dt >= rc.next_streams) {  // a finished time bin: tables on disk
       r.wall_seconds = wall();
       write_tables("running");
@@ -476,6 +503,7 @@ RunSummary run_case(const Case& c, const RunOptions& opt) {
     r.particle_steps = rc.particle_steps;
     r.wall_seconds = rc.wall_seconds;
     r.resumed_from = s.time;
+    r.resumed_checkpoint = fs::relative(ck->file, out).generic_string();
     resumed = true;
     if (!opt.quiet)
       fmt::print(stderr, "resuming from {} at t = {:.6g} s (step {})\n",

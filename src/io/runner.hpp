@@ -27,6 +27,7 @@ struct RunSummary {
   double checkpoint_seconds = 0.0;     // spent writing them
   std::uint64_t checkpoint_bytes = 0;  // size of the last
   double resumed_from = 0.0;           // s, the checkpoint's time
+  std::string resumed_checkpoint;      // its file, relative to the output folder
 };
 
 RunSummary run_case(const Case& c, const RunOptions& opt);
