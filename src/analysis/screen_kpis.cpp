@@ -171,11 +171,18 @@ nlohmann::json screen_kpis(const std::filesystem::path& dir, std::string* warnin
   for (std::size_t b = 0; b < f.nbin; ++b)
     for (std::size_t k = 0; k < f.streams.size(); ++k)
       for (std::size_t c = 0; c < f.class_d.size(); ++c) out[b] += f.kg[k][c][b] / f.bin;
-  SteadyWindow sw = mser(out);
+  // A run started from another's checkpoint (run.json started_from) has no bins of its own
+  // before that time: the analysis begins with its first whole bin.
+  std::size_t first = 0;
+  if (run.contains("started_from"))
+    first = std::min(f.nbin, static_cast<std::size_t>(
+                                 std::ceil(run["started_from"].value("time", 0.0) / f.bin - 1e-9)));
+  SteadyWindow sw = mser(std::vector<double>(out.begin() + static_cast<long>(first), out.end()));
+  sw.first += first;
   std::string method = "MSER-5 on the total outflow";
   std::size_t b0 = sw.first;
   if (!sw.steady) {
-    b0 = f.nbin / 2;
+    b0 = first + (f.nbin - first) / 2;
     method += "; not steady: the flows still drift, averaged over the last half";
   }
   const double scale = sc["width_m"].get<double>() / sc["simulated_width_m"].get<double>();

@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   int threads = 0;
   bool quiet = false;
   bool resume = false;
+  std::string from_checkpoint;
 
   auto* run = app.add_subcommand("run", "run a case file and write its results");
   run->add_option("case", case_path, "case file (TOML)")->required()->check(CLI::ExistingFile);
@@ -34,9 +35,16 @@ int main(int argc, char** argv) {
       ->check(pdem::cli::positive);
   run->add_option("--set", sets, "override a case key, e.g. --set simulation.dt=1e-7")->take_all();
   run->add_flag("--quiet,-q", quiet, "no progress line");
+  auto* from_opt =
+      run->add_option(
+             "--from-checkpoint", from_checkpoint,
+             "start from another run's checkpoint (a bed on the same screen), not from the "
+             "case's start")
+          ->check(CLI::ExistingFile);
   run->add_flag("--resume", resume,
                 "go on from the newest checkpoint in the output folder (the same case, possibly "
-                "with a longer duration): the same results as a run never stopped");
+                "with a longer duration): the same results as a run never stopped")
+      ->excludes(from_opt);
 
   auto* check = app.add_subcommand("check", "parse and validate a case file, run nothing");
   check->add_option("case", case_path, "case file (TOML)")->required()->check(CLI::ExistingFile);
@@ -108,6 +116,7 @@ int main(int argc, char** argv) {
     opt.threads = threads;
     opt.quiet = quiet;
     opt.resume = resume;
+    opt.from_checkpoint = from_checkpoint;
     const pdem::RunSummary r = pdem::run_case(c, opt);
     fmt::print("{}: {} steps, {:.3g} particle-steps/s, {:.2f} s wall -> {}/run.json{}\n", case_path,
                r.steps, r.wall_seconds > 0 ? r.particle_steps / r.wall_seconds : 0.0,

@@ -938,7 +938,7 @@ void run_factories(const Model& m, State& s) {
     FactoryState& fs = s.factories[f];
     if (!factory_due(m, fac, fs, s.time)) continue;
     fs.next_batch += fac.interval;
-    const double target = fac.mass_rate * (std::min(s.time, fac.stop) - fac.start);
+    const double target = fac.mass_rate * (std::min(s.time, fac.stop) - fs.owed_from);
     if (fs.inserted_kg >= target) continue;
     // Particles that could overlap a new one: centres within the box grown by two radii.
     double rmax_new = 0.0;
@@ -1034,6 +1034,7 @@ void initialize(const Model& m, State& s) {
       fs.class_kg.assign(fac.classes.size(), 0.0);
       fs.class_count.assign(fac.classes.size(), 0);
       fs.next_batch = fac.start;
+      fs.owed_from = fac.start;
     }
   }
   if (s.sinks.size() != m.sinks.size()) s.sinks.assign(m.sinks.size(), SinkState{});

@@ -24,7 +24,7 @@ namespace fs = std::filesystem;
 
 constexpr char k_magic[8] = {'P', 'D', 'E', 'M', 'C', 'K', 'P', 'T'};
 // Bumped whenever the layout below changes: an older file is then refused, not misread.
-constexpr std::uint32_t k_format = 1;
+constexpr std::uint32_t k_format = 2;
 constexpr const char* k_extension = ".pdck";
 
 constexpr std::uint64_t k_fnv_offset = 1469598103934665603ull;
@@ -233,6 +233,7 @@ void counter_fields(IO& io, C& rc) {
   io.pod(rc.next_checkpoint);
   io.pod(rc.performance_steps);
   io.pod(rc.particles_csv_bytes);
+  io.pod(rc.started_from);
 }
 
 void write_frames(Writer& w, const std::vector<std::pair<double, std::string>>& frames) {
@@ -406,6 +407,75 @@ std::string model_fingerprint(const Case& c) {
   return d.hex();
 }
 
+namespace {
+
+// What a contact's memory means: the contact and rolling models and every pair's coefficients.
+std::string contact_fingerprint(const Model& m) {
+  Digest d;
+  d.pod(m.normal);
+  d.pod(m.rolling);
+  d.pod(m.pairs.size());
+  for (const PairParams& pp : m.pairs) {
+    double v[sizeof(PairParams) / sizeof(double)];
+    std::memcpy(v, &pp, sizeof pp);
+    for (double x : v) d.pod(x);
+  }
+  return d.hex();
+}
+
+}  // namespace
+
+std::string geometry_fingerprint(const Model& m) {
+  Digest d;
+  d.pod(m.planes.size());
+  for (const PlaneWall& w : m.planes) {
+    d.vec3(w.point);
+    d.vec3(w.normal);
+  }
+  d.pod(m.rects.size());
+  for (const RectWall& w : m.rects) {
+    d.vec3(w.center);
+    d.vec3(w.normal);
+    d.vec3(w.u);
+    d.pod(w.half_u);
+    d.pod(w.half_v);
+  }
+  d.pod(m.boxes.size());
+  for (const BoxWall& w : m.boxes) {
+    d.vec3(w.min);
+    d.vec3(w.max);
+  }
+  d.pod(m.cylinders.size());
+  for (const CylinderWall& w : m.cylinders) {
+    d.vec3(w.center);
+    d.vec3(w.axis);
+    d.pod(w.radius);
+    d.pod(w.half_length);
+    d.pod(w.facets);
+    // A faceted roll's faces stand where its speed has turned them (omega t): another speed
+    // puts them elsewhere under the bed. A round one is the same surface at any speed.
+    d.pod(w.facets > 0 ? w.omega : 0.0);
+  }
+  d.pod(m.meshes.size());
+  for (const MeshWall& w : m.meshes) {  // posed by their motion at the time
+    d.pod(w.vertices.size());
+    for (const Vec3& v : w.vertices) d.vec3(v);
+    d.pod(w.triangles.size());
+    for (const auto& t : w.triangles)
+      for (const std::uint32_t k : t) d.pod(k);
+    d.vec3(w.motion.velocity);
+    d.vec3(w.motion.axis_point);
+    d.vec3(w.motion.axis);
+    d.pod(w.motion.omega);
+    d.pod(w.motion.start);
+    d.pod(w.motion.stop);
+  }
+  for (const bool p : m.periodic) d.pod(p);
+  d.vec3(m.domain_min);
+  d.vec3(m.domain_max);
+  return d.hex();
+}
+
 std::vector<fs::path> list_checkpoints(const fs::path& out_dir) {
   std::vector<fs::path> files;
   std::error_code ec;
@@ -438,10 +508,15 @@ fs::path write_checkpoint(const fs::path& out_dir, const Case& c, const State& s
     w.pod(k_format);
     w.str(k_version);
     w.str(model_fingerprint(c));
+    w.str(geometry_fingerprint(c.model));
+    w.str(contact_fingerprint(c.model));
     w.str(c.hash);
+    w.pod(static_cast<std::uint64_t>(c.model.materials.size()));
+    for (const Material& mat : c.model.materials) w.str(mat.name);
     w.pod(s.time);
     w.pod(s.step);
     state_fields(w, s);
+    w.pod(static_cast<std::uint64_t>(s.factories.size()));
     for (std::size_t k = 0; k < s.factories.size(); ++k) {
       const FactoryState& fs_ = s.factories[k];
       std::ostringstream rng;
@@ -453,7 +528,9 @@ fs::path write_checkpoint(const fs::path& out_dir, const Case& c, const State& s
       w.vec(fs_.class_count);
       w.pod(fs_.next_batch);
       w.pod(fs_.shortfall_kg);
+      w.pod(fs_.owed_from);
     }
+    w.pod(static_cast<std::uint64_t>(s.sinks.size()));
     for (const SinkState& k : s.sinks) {
       w.pod(k.count);
       w.pod(k.kg);
@@ -462,6 +539,7 @@ fs::path write_checkpoint(const fs::path& out_dir, const Case& c, const State& s
     counter_fields(w, rc);
     w.str(rc.mesh_rows);
     w.str(rc.performance);
+    w.str(rc.started_checkpoint);
     write_frames(w, rc.vtk_particles);
     write_frames(w, rc.vtk_walls);
     w.finish();
@@ -497,9 +575,11 @@ namespace {
 
 // The rest of a checkpoint after the State's arrays: factories, sinks, counters (they need the
 // model's factory and sink counts).
-void read_tail(Reader& r, const Model& m, LoadedCheckpoint& out) {
+void read_tail(Reader& r, LoadedCheckpoint& out) {
   State& s = out.state;
-  s.factories.assign(m.factories.size(), FactoryState{});
+  const auto nfac = r.pod<std::uint64_t>();
+  if (nfac > r.left()) r.fail("truncated");
+  s.factories.assign(nfac, FactoryState{});
   for (FactoryState& f : s.factories) {
     std::istringstream rng(r.str());
     rng >> f.rng;
@@ -510,8 +590,11 @@ void read_tail(Reader& r, const Model& m, LoadedCheckpoint& out) {
     r.vec(f.class_count);
     r.pod(f.next_batch);
     r.pod(f.shortfall_kg);
+    r.pod(f.owed_from);
   }
-  s.sinks.assign(m.sinks.size(), SinkState{});
+  const auto nsink = r.pod<std::uint64_t>();
+  if (nsink > r.left()) r.fail("truncated");
+  s.sinks.assign(nsink, SinkState{});
   for (SinkState& k : s.sinks) {
     r.pod(k.count);
     r.pod(k.kg);
@@ -521,6 +604,7 @@ void read_tail(Reader& r, const Model& m, LoadedCheckpoint& out) {
   counter_fields(r, rc);
   rc.mesh_rows = r.str();
   rc.performance = r.str();
+  rc.started_checkpoint = r.str();
   read_frames(r, rc.vtk_particles);
   read_frames(r, rc.vtk_walls);
   if (r.left() != 0) r.fail("trailing bytes after the run's counters");
@@ -533,7 +617,9 @@ struct Unreadable : std::runtime_error {
 
 struct Header {
   std::uint32_t format = 0;
-  std::string version, fingerprint, hash;
+  std::string version, fingerprint, geometry, contact, hash;
+  std::vector<std::string> materials;
+  double time = 0.0;
 };
 
 // The file read whole, its magic and checksum verified, positioned after its header.
@@ -564,9 +650,14 @@ Reader open_checkpoint(const fs::path& file, Header& h) {
         "{}), which cannot resume it: rerun the case from its start",
         name, h.version, h.format, k_version, k_format));
   h.fingerprint = r.str();
+  h.geometry = r.str();
+  h.contact = r.str();
   h.hash = r.str();
-  r.pod<double>();  // time and step, for whoever inspects the file: the State has them
-  r.pod<std::int64_t>();
+  const auto nmat = r.pod<std::uint64_t>();
+  if (nmat > r.left()) r.fail("truncated");
+  for (std::uint64_t k = 0; k < nmat; ++k) h.materials.push_back(r.str());
+  r.pod(h.time);
+  r.pod<std::int64_t>();  // the step (the State has it too)
   return r;
 }
 
@@ -593,7 +684,7 @@ std::optional<LoadedCheckpoint> load_checkpoint(const fs::path& out_dir, const C
     LoadedCheckpoint out;
     out.file = file;
     state_fields(*r, out.state);
-    read_tail(*r, c.model, out);
+    read_tail(*r, out);
     out.skipped = std::move(skipped);
     return out;
   }
@@ -603,6 +694,109 @@ std::optional<LoadedCheckpoint> load_checkpoint(const fs::path& out_dir, const C
     throw std::runtime_error("no valid checkpoint to resume from:" + why);
   }
   return std::nullopt;
+}
+
+LoadedCheckpoint import_checkpoint(const fs::path& file, const Case& c) {
+  const Model& m = c.model;
+  Header h;
+  std::optional<Reader> r;
+  try {
+    r.emplace(open_checkpoint(file, h));
+  } catch (const Unreadable& e) {
+    throw std::runtime_error(std::string("--from-checkpoint: ") + e.what());
+  }
+  if (h.geometry != geometry_fingerprint(m))
+    throw std::runtime_error(fmt::format(
+        "--from-checkpoint: {} holds a bed on another geometry than {} (the walls, rolls, meshes, "
+        "a faceted roll's speed or the domain differ): a run can start only from a bed on the "
+        "same screen",
+        file.string(), m.source));
+  std::vector<std::string> names;
+  for (const Material& mat : m.materials) names.push_back(mat.name);
+  if (h.materials != names) {
+    auto list = [](const std::vector<std::string>& v) {
+      std::string t;
+      for (const auto& x : v) t += (t.empty() ? "" : ", ") + x;
+      return t;
+    };
+    throw std::runtime_error(fmt::format(
+        "--from-checkpoint: {} has the materials [{}], {} has [{}]: the particles keep theirs, so "
+        "the names must be the same, in the same order",
+        file.string(), list(h.materials), m.source, list(names)));
+  }
+  if (!(h.time + 0.5 * m.dt < m.duration))
+    throw std::runtime_error(fmt::format(
+        "--from-checkpoint: {} is at t = {:.6g} s, and {} ends at its duration, {:.6g} s: the "
+        "duration is the time the run ends at, so give a longer one (simulation.duration)",
+        file.string(), h.time, m.source, m.duration));
+  LoadedCheckpoint out;
+  out.file = file;
+  state_fields(*r, out.state);
+  read_tail(*r, out);
+  State& s = out.state;
+  if (s.kick_pending || s.pairs_pending) r->fail("a checkpoint with a step left unfinished");
+  out.counters = RunCounters{};
+
+  // The particles, with their masses from this case's densities.
+  Particles& p = s.p;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double rho = m.materials[p.material[i]].density;
+    p.mass[i] = 4.0 / 3.0 * 3.14159265358979323846 * p.radius[i] * p.radius[i] * p.radius[i] * rho;
+    p.inertia[i] = 0.4 * p.mass[i] * p.radius[i] * p.radius[i];
+    const bool fixed = (p.flags[i] & k_fixed) != 0;
+    p.inv_mass[i] = fixed ? 0.0 : 1.0 / p.mass[i];
+    p.inv_inertia[i] = fixed ? 0.0 : 1.0 / p.inertia[i];
+  }
+  // The time on this case's step (a step of another length lands within half a step of it).
+  s.step = std::llround(h.time / m.dt);
+  s.time = static_cast<double>(s.step) * m.dt;
+  // Contacts keep their memory (tangential springs, JKR necks, rolling springs) where the contact
+  // law is the same; under another one they start afresh.
+  if (h.contact != contact_fingerprint(m)) {
+    for (std::size_t k = 0; k < s.pairs.history.size(); ++k) clear_memory(s.pairs, k);
+    for (std::size_t k = 0; k < s.walls.history.size(); ++k) clear_memory(s.walls, k);
+    if (m.rolling != RollingModel::epsd) {
+      s.pairs.roll.clear();
+      s.walls.roll.clear();
+    }
+  }
+  // A new run on the old bed: its balance starts with the particles there, its sinks empty, its
+  // factories owing their rate from now, with random numbers of their own seed.
+  s.balance = Balance{};
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (!(p.flags[i] & k_removed)) {
+      s.balance.inserted += 1;
+      s.balance.inserted_kg += p.mass[i];
+    }
+  s.sinks.assign(m.sinks.size(), SinkState{});
+  s.factories.assign(m.factories.size(), FactoryState{});
+  for (std::size_t f = 0; f < m.factories.size(); ++f) {
+    const Factory& fac = m.factories[f];
+    FactoryState& fs_ = s.factories[f];
+    fs_.rng.seed(fac.seed ^ (0x9e3779b97f4a7c15ull * static_cast<std::uint64_t>(s.step + 1)));
+    fs_.class_kg.assign(fac.classes.size(), 0.0);
+    fs_.class_count.assign(fac.classes.size(), 0);
+    fs_.next_batch = std::max(fac.start, s.time);
+    fs_.owed_from = std::max(fac.start, s.time);
+  }
+  // Everything derived from the model is derived anew: the lists are rebuilt (carrying the
+  // contacts' memory over) before the first force evaluation.
+  s.needs_rebuild = true;
+  s.forces_preset = false;
+  s.walls_fused = false;
+  s.bodies.clear();
+  s.bodies_material = -1;
+  s.mesh_contact_force.clear();
+  s.share_timing = ShareTiming{};
+  s.pairs.thread_chunks.clear();
+  s.phase_seconds = {};
+  s.rebuilds = 0;
+  s.lists_kept = 0;
+  s.walls_in_first_pass = 0;
+  s.pairs_in_first_pass = 0;
+  for (auto& v : s.scratch_past) v.clear();
+  for (auto& v : s.scratch_past_walls) v.clear();
+  return out;
 }
 
 }  // namespace pdem

@@ -35,6 +35,10 @@ struct RunCounters {
   std::string performance;         // performance.csv so far
   std::int64_t performance_steps = -1;
   std::uint64_t particles_csv_bytes = 0;  // length of the particle table
+  // Where the run started when it started from another run's checkpoint (--from-checkpoint):
+  // that file and its time (s); empty and 0 otherwise.
+  std::string started_checkpoint;
+  double started_from = 0.0;
   std::vector<std::pair<double, std::string>> vtk_particles, vtk_walls;  // ParaView frames
 };
 
@@ -43,6 +47,12 @@ struct RunCounters {
 // particles), but not its duration or its outputs: a checkpoint resumes only into the same model,
 // possibly run longer.
 std::string model_fingerprint(const Case& c);
+
+// A digest of the model's geometry alone: the walls' shapes and poses over time (a faceted
+// roll's speed, a mesh's motion), the domain and its periodic axes; not materials, interactions,
+// factories, sinks, time step or the speed of a round roll. A run may start from the checkpoint of
+// another whose geometry is this one's (--from-checkpoint).
+std::string geometry_fingerprint(const Model& m);
 
 // The checkpoints of a run folder, newest first.
 std::vector<std::filesystem::path> list_checkpoints(const std::filesystem::path& out_dir);
@@ -65,5 +75,14 @@ struct LoadedCheckpoint {
 // (std::runtime_error naming the file and the difference). nullopt when there is none.
 std::optional<LoadedCheckpoint> load_checkpoint(const std::filesystem::path& out_dir,
                                                 const Case& c);
+
+// Another run's checkpoint `file` as the start of case c (--from-checkpoint: a filled bed reused,
+// as a designed experiment's runs are, or a run gone wrong restarted with corrected settings).
+// The geometry (geometry_fingerprint()) and the material names must be the checkpoint's; the
+// particles keep their places, velocities, spins and contacts and get this case's masses; the
+// contacts keep their memory where the contact law is the checkpoint's; the sinks start empty, the
+// factories owe their rate from the checkpoint's time, which the run starts at (on this case's
+// time step) and goes on from to its duration. Throws std::runtime_error with the difference.
+LoadedCheckpoint import_checkpoint(const std::filesystem::path& file, const Case& c);
 
 }  // namespace pdem

@@ -203,7 +203,7 @@ nlohmann::json run_json(const Case& c, const State& s, const RunSummary& r, int 
     fac.push_back({{"name", m.factories[f].name},
                    {"target_kg",
                     m.factories[f].mass_rate * std::max(0.0, std::min(s.time, m.factories[f].stop) -
-                                                                 m.factories[f].start)},
+                                                                 s.factories[f].owed_from)},
                    {"inserted_kg", s.factories[f].inserted_kg},
                    {"inserted", s.factories[f].inserted},
                    {"shortfall_kg", s.factories[f].shortfall_kg}});
@@ -249,6 +249,7 @@ nlohmann::json run_json(const Case& c, const State& s, const RunSummary& r, int 
 // those of the checkpoint the run resumes from (whose outputs it then goes on writing).
 void run_steps(const Case& c, const RunOptions& opt, State& s, RunCounters& rc, RunSummary& r,
                int threads, bool resumed) {
+  const bool imported = !rc.started_checkpoint.empty();
   const Model& m = c.model;
   namespace fs = std::filesystem;
   const fs::path out(opt.out_dir);
@@ -317,11 +318,20 @@ void run_steps(const Case& c, const RunOptions& opt, State& s, RunCounters& rc, 
     if (write) write_file_atomic(out / m.output.mesh_forces_csv, rc.mesh_rows);
   };
   if (!resumed) {
+    if (imported) {  // the outputs go on from the checkpoint's time, on the case's own grids
+      const double t0 = s.time, w = m.output.streams_interval;
+      if (csv) rc.particles_out = std::llround(t0 / m.output.particles_interval);
+      if (!m.output.mesh_forces_csv.empty())
+        rc.mesh_out = std::llround(t0 / m.output.mesh_forces_interval);
+      rc.next_vtk = t0;
+      rc.next_streams = (std::floor(t0 / w + 1e-9) + 1.0) * w;
+    } else {
+      rc.next_streams = m.output.streams_interval;
+    }
+    rc.next_checkpoint = s.time + m.output.checkpoint_interval;
     maybe_output();
     maybe_vtk();
     maybe_mesh_forces(false);
-    rc.next_streams = m.output.streams_interval;
-    rc.next_checkpoint = m.output.checkpoint_interval;
   }
   // The tables, and run.json with them, so that a killed run's folder says how far it got and
   // its tables and balance agree.
@@ -343,6 +353,8 @@ void run_steps(const Case& c, const RunOptions& opt, State& s, RunCounters& rc, 
                                 {"last_bytes", r.checkpoint_bytes}};
     }
     if (resumed) j["resumed_from_time"] = r.resumed_from;
+    if (imported)
+      j["started_from"] = {{"checkpoint", rc.started_checkpoint}, {"time", rc.started_from}};
     write_file_atomic(out / "run.json", j.dump(2) + "\n");
   };
 
@@ -508,6 +520,17 @@ RunSummary run_case(const Case& c, const RunOptions& opt) {
     if (!opt.quiet)
       fmt::print(stderr, "resuming from {} at t = {:.6g} s (step {})\n",
                  fs::relative(ck->file, out).generic_string(), s.time, s.step);
+  } else if (!opt.from_checkpoint.empty()) {
+    LoadedCheckpoint ck = import_checkpoint(opt.from_checkpoint, c);
+    s = std::move(ck.state);
+    rc = std::move(ck.counters);
+    rc.started_checkpoint = fs::absolute(ck.file).lexically_normal().string();
+    rc.started_from = s.time;
+    initialize(m, s);
+    if (!opt.quiet)
+      fmt::print(stderr, "starting from {} at t = {:.6g} s ({} particles)\n", rc.started_checkpoint,
+                 s.time, particles_in_domain(s));
+    write_file_atomic(out / "run.json", run_json(c, s, r, threads, "running").dump(2) + "\n");
   } else {
     for (const auto& pi : c.particles) add_particle(m, s, pi);
     initialize(m, s);

@@ -15,6 +15,9 @@ struct RunOptions {
   bool quiet = false;   // no progress line
   // Go on from the newest valid checkpoint in out_dir (io/checkpoint.hpp) instead of the start.
   bool resume = false;
+  // Start from another run's checkpoint (io/checkpoint.hpp, import_checkpoint()), not from the
+  // case's own start.
+  std::string from_checkpoint;
 };
 
 struct RunSummary {

@@ -84,6 +84,9 @@ struct FactoryState {
   std::vector<double> class_kg;            // (nclass)
   std::vector<std::uint64_t> class_count;  // (nclass)
   double next_batch = 0.0;                 // s
+  // s, from when the rate is owed: the factory's start, or where a run started from another's
+  // checkpoint (--from-checkpoint) took over the bed
+  double owed_from = 0.0;
   double shortfall_kg = 0.0;               // mass it could not place at the last batch
 };
 

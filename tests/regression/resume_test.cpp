@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -18,6 +19,7 @@
 #include <set>
 #include <thread>
 
+#include "io/csv_table.hpp"
 #include "support/cli.hpp"
 
 namespace {
@@ -235,6 +237,74 @@ TEST(ResumeRefused, FolderWithoutACheckpoint) {
   const std::string log = pdem::test::read_text(dir / "empty.log");
   EXPECT_EQ(rc, 1) << log;
   EXPECT_NE(log.find("holds no checkpoint"), std::string::npos) << log;
+}
+
+}  // namespace
+
+namespace {
+
+// A filled bed reused: the quickstart screen run to 1 s, then the same screen at another roll
+// speed started from its checkpoint and run to 1.5 s.
+TEST(FromCheckpoint, AnotherSettingStartsOnTheSameBed) {
+  const fs::path dir = pdem::test::fresh_dir("pdem_from_ckpt_" + std::to_string(::getpid()));
+  const std::string q = std::string(PDEM_SOURCE_DIR) + "/cases/quickstart.toml";
+  const std::string exe = PDEM_EXE;
+  ASSERT_EQ(pdem::test::run_logged(exe + " run " + q + " -q --threads 1 --out " +
+                                       (dir / "bed").string() + " --set simulation.duration=1",
+                                   dir / "bed.log"),
+            0)
+      << pdem::test::read_text(dir / "bed.log");
+  const auto bed = nlohmann::json::parse(pdem::test::read_text(dir / "bed" / "run.json"));
+  const fs::path ckpt = dir / "bed" / bed["checkpoint"].get<std::string>();
+  const std::string from = " --from-checkpoint " + ckpt.string();
+  ASSERT_EQ(pdem::test::run_logged(exe + " run " + q + " -q --threads 2 --out " +
+                                       (dir / "slower").string() + from +
+                                       " --set simulation.duration=1.5 --set screen.speed_rpm=60",
+                                   dir / "slower.log"),
+            0)
+      << pdem::test::read_text(dir / "slower.log");
+  const auto run = nlohmann::json::parse(pdem::test::read_text(dir / "slower" / "run.json"));
+  const double t0 = bed["simulated_time"].get<double>();
+  EXPECT_NEAR(run["started_from"]["time"].get<double>(), t0, 1e-12);
+  const double dt = run["dt"].get<double>();
+  EXPECT_EQ(run["steps"].get<long>(),
+            static_cast<long>(std::ceil(1.5 / dt - 1e-9)) - bed["steps"].get<long>());
+  // The bed is there from the start: the balance counts it as inserted, and it holds.
+  EXPECT_TRUE(run["balance"]["exact"].get<bool>());
+  EXPECT_EQ(run["balance"]["inserted"].get<std::uint64_t>(),
+            bed["balance"]["in_domain"].get<std::uint64_t>() +
+                run["factories"][0]["inserted"].get<std::uint64_t>());
+  // The factory owes its rate from the checkpoint's time, not from the start.
+  // (it feeds until its stop, by default the duration: 1 s, then 1.5 s)
+  const double rate_kg = bed["factories"][0]["target_kg"].get<double>() / 1.0;
+  EXPECT_NEAR(run["factories"][0]["target_kg"].get<double>(), rate_kg * (1.5 - t0), 1e-9 * rate_kg);
+  EXPECT_NEAR(run["factories"][0]["inserted_kg"].get<double>(), rate_kg * (1.5 - t0),
+              0.02 * rate_kg);
+  // The sinks start empty: every collected particle was taken after t0.
+  const pdem::CsvTable collected(dir / "slower" / "collected.csv");
+  for (std::size_t r = 0; r < collected.rows(); ++r) EXPECT_GT(collected.number(r, 0), t0);
+  // The indices begin with the run's own first bin.
+  const auto kpis = nlohmann::json::parse(pdem::test::read_text(dir / "slower" / "kpis.json"));
+  EXPECT_GE(kpis["window"]["start_s"].get<double>(), 1.0);
+
+  // Another geometry, or a duration that ends before the checkpoint: refused, nothing run.
+  int rc = pdem::test::run_logged(exe + " run " + q + " -q --out " + (dir / "wider").string() +
+                                      from + " --set simulation.duration=1.5" +
+                                      " --set screen.roll_diameter_mm=80",
+                                  dir / "wider.log");
+  EXPECT_EQ(rc, 1);
+  EXPECT_NE(pdem::test::read_text(dir / "wider.log").find("another geometry"), std::string::npos)
+      << pdem::test::read_text(dir / "wider.log");
+  rc = pdem::test::run_logged(exe + " run " + q + " -q --out " + (dir / "short").string() + from +
+                                  " --set simulation.duration=0.5",
+                              dir / "short.log");
+  EXPECT_EQ(rc, 1);
+  EXPECT_NE(pdem::test::read_text(dir / "short.log").find("give a longer one"), std::string::npos)
+      << pdem::test::read_text(dir / "short.log");
+  // --resume and --from-checkpoint together: a command-line mistake.
+  rc = pdem::test::run_logged(
+      exe + " run " + q + " -q --resume --out " + (dir / "both").string() + from, dir / "both.log");
+  EXPECT_EQ(rc, 2) << pdem::test::read_text(dir / "both.log");
 }
 
 }  // namespace
