@@ -107,6 +107,11 @@ int main(int argc, char** argv) {
           case_path, m.materials.size(), c.particles.size(), walls, m.factories.size(),
           m.sinks.size(), m.dt, c.rayleigh_time > 0 ? 100.0 * m.dt / c.rayleigh_time : 0.0,
           static_cast<long long>(std::ceil(m.duration / m.dt - 1e-9)));
+      const pdem::MemoryEstimate me = pdem::memory_estimate(c);
+      fmt::print(
+          "memory: at most ~{:.3g} particles at once (all it places and inserts, or a domain "
+          "packed full), ~{:.3g} GB; a checkpoint ~{:.3g} MB (two kept)\n",
+          me.particles, me.bytes / 1e9, me.checkpoint_bytes / 1e6);
       if (m.screen.present) pdem::print_screen_summary(m);
       return 0;
     }

@@ -2,6 +2,7 @@
 #include "io/case_file.hpp"
 
 #include <fmt/format.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -9,6 +10,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <numbers>
 #include <sstream>
 
 #include "core/wall_contacts.hpp"
@@ -334,6 +336,32 @@ double jkr_dashpot_step(const Model& m, const std::vector<double>& rmin_of,
 }
 
 }  // namespace
+
+double physical_memory_bytes() {
+  const long pages = sysconf(_SC_PHYS_PAGES), size = sysconf(_SC_PAGE_SIZE);
+  return pages > 0 && size > 0 ? static_cast<double>(pages) * static_cast<double>(size) : 0.0;
+}
+
+MemoryEstimate memory_estimate(const Case& c) {
+  const Model& m = c.model;
+  double n = static_cast<double>(c.particles.size());
+  double vmin = 1e300;  // smallest particle volume, for the packing bound
+  for (const ParticleInit& p : c.particles)
+    vmin = std::min(vmin, 4.0 / 3.0 * std::numbers::pi * p.radius * p.radius * p.radius);
+  for (const Factory& f : m.factories) {
+    double per_volume = 0.0;
+    for (const SizeClass& k : f.classes) {
+      const double v = std::numbers::pi / 6.0 * k.diameter * k.diameter * k.diameter;
+      per_volume += k.mass_fraction / v;
+      vmin = std::min(vmin, v);
+    }
+    const double t = std::max(0.0, std::min(f.stop, m.duration) - f.start);
+    n += f.mass_rate * t / m.materials[f.material].density * per_volume;
+  }
+  const Vec3 box = m.domain_max - m.domain_min;
+  if (vmin < 1e300) n = std::min(n, 0.64 * box.x * box.y * box.z / vmin);
+  return {n, n * k_bytes_per_particle, n * k_checkpoint_bytes_per_particle};
+}
 
 Case load_case(const std::string& path, const std::vector<std::string>& overrides) {
   std::string hashed;

@@ -8,6 +8,7 @@
 #include <numbers>
 #include <vector>
 
+#include "io/case_file.hpp"
 #include "scene/size_distribution.hpp"
 
 namespace pdem {
@@ -305,14 +306,16 @@ void read_factory(const CaseContext& c, TomlReader& r, std::size_t index) {
                          "particle ({:.4g} m): particles would stick out of it",
                          f.box_max[a] - f.box_min[a], a, dmax),
              "widen the box");
-  // Particles over the run against what a machine holds: at ~1 kB a particle with its contacts,
-  // 10^8 is a hundred gigabytes.
+  // Particles over the run against what this machine holds (case_file.hpp, memory_estimate():
+  // ~1 kB a particle in the engine with its contacts, and its record once a sink takes it).
   const double count = f.mass_rate * (std::min(f.stop, m.duration) - f.start) /
                        m.materials[f.material].density * per_volume;
-  if (count > 1e8)
+  const double ram = physical_memory_bytes();
+  if (count > 1e8 || (ram > 0.0 && count * k_bytes_per_particle > ram))
     r.fail("mass_rate",
-           fmt::format("the factory would make ~{:.3g} particles over the run (~{:.0f} GB)", count,
-                       count * 1e3 / 1e9),
+           fmt::format("the factory would make ~{:.3g} particles over the run (~{:.3g} GB, this "
+                       "machine has {:.3g} GB)",
+                       count, count * k_bytes_per_particle / 1e9, ram / 1e9),
            "check the units: mass_rate is in kg/s");
   f.class_offset = static_cast<std::int32_t>(m.classes.size());
   m.classes.insert(m.classes.end(), f.classes.begin(), f.classes.end());

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 
 #include "io/case_error.hpp"
 
@@ -368,6 +369,34 @@ TEST(CaseFile, OverridesNameEntriesAsUsersThinkOfThem) {
               std::string::npos)
         << e.what();
   }
+}
+
+}  // namespace
+
+namespace {
+
+// The memory estimate: a factory's particles over the run (mass / particle mass), bounded by as
+// many as fill the domain at random close packing.
+TEST(CaseFile, MemoryEstimateCountsTheFeedAndThePackedDomain) {
+  std::string t = k_base;
+  t += R"([[factory]]
+name = "feed"
+material = "glass"
+box_min = [-0.04, -0.04, -0.04]
+box_max = [0.04, 0.04, 0.04]
+mass_rate = 0.01
+size_distribution = { classes_mm = [4.0], mass_fractions = [1.0] }
+)";
+  const double m4 = 2500.0 * std::numbers::pi / 6.0 * 0.004 * 0.004 * 0.004;  // kg per particle
+  const auto c = pdem::load_case(write_case(t).string());
+  const pdem::MemoryEstimate e = pdem::memory_estimate(c);
+  EXPECT_NEAR(e.particles, 2.0 + 0.01 * 0.002 / m4, 1e-9 * e.particles);
+  EXPECT_DOUBLE_EQ(e.bytes, e.particles * pdem::k_bytes_per_particle);
+  // 1000 s of it would make ~1.2e5 particles: more than the 0.1 m cube holds (0.64 of its volume
+  // over a 4 mm sphere's, 1.9e4).
+  const auto full = pdem::load_case(write_case(t).string(), {"simulation.duration=1000"});
+  const double packed = 0.64 * 0.1 * 0.1 * 0.1 / (std::numbers::pi / 6.0 * 0.004 * 0.004 * 0.004);
+  EXPECT_NEAR(pdem::memory_estimate(full).particles, packed, 1e-9 * packed);
 }
 
 }  // namespace
