@@ -103,6 +103,69 @@ double cut_size(const std::vector<double>& d, const std::vector<double>& curve, 
   return std::numeric_limits<double>::quiet_NaN();
 }
 
+nlohmann::json stream_size_distribution(const std::vector<double>& d,
+                                        const std::vector<double>& lower,
+                                        const std::vector<double>& upper,
+                                        const std::vector<double>& kg) {
+  std::vector<std::size_t> order(d.size());
+  for (std::size_t c = 0; c < d.size(); ++c) order[c] = c;
+  std::sort(order.begin(), order.end(), [&](auto a, auto b) { return d[a] < d[b]; });
+  double total = 0.0;
+  for (const double m : kg) total += m;
+  nlohmann::json j;
+  j["mass_kg"] = total;
+  nlohmann::json rows = nlohmann::json::array();
+  // The cumulative passing curve: 0 below the finest class, each class's mass added across its
+  // bounds (linear in log d, as the classes were cut), flat between classes.
+  std::vector<std::pair<double, double>> curve;  // (size mm, passing fraction)
+  double below = 0.0;
+  for (const std::size_t c : order) {
+    const double frac = total > 0.0 ? kg[c] / total : 0.0;
+    curve.emplace_back(lower[c], below);
+    below += frac;
+    curve.emplace_back(upper[c], below);
+    rows.push_back({{"class", c},
+                    {"diameter_mm", d[c]},
+                    {"lower_mm", lower[c]},
+                    {"upper_mm", upper[c]},
+                    {"mass_fraction", frac},
+                    {"passing_upper_pct", 100.0 * below}});
+  }
+  j["classes"] = rows;
+  auto passing = [&](double x) {  // at size x (mm)
+    if (curve.empty() || x <= curve.front().first) return 0.0;
+    for (std::size_t k = 1; k < curve.size(); ++k)
+      if (x <= curve[k].first) {
+        const auto [x0, p0] = curve[k - 1];
+        const auto [x1, p1] = curve[k];
+        if (!(x1 > x0)) return p1;
+        return p0 + (p1 - p0) * std::log(x / x0) / std::log(x1 / x0);
+      }
+    return curve.back().second;
+  };
+  auto size_at = [&](double p) {  // the size at which the curve reaches p
+    for (std::size_t k = 1; k < curve.size(); ++k)
+      if (curve[k].second >= p && curve[k].second > curve[k - 1].second) {
+        const auto [x0, p0] = curve[k - 1];
+        const auto [x1, p1] = curve[k];
+        return std::exp(std::log(x0) + (p - p0) / (p1 - p0) * std::log(x1 / x0));
+      }
+    return std::numeric_limits<double>::quiet_NaN();
+  };
+  if (total > 0.0) {
+    j["d10_mm"] = size_at(0.1);
+    j["d50_mm"] = size_at(0.5);
+    j["d90_mm"] = size_at(0.9);
+    // The ranges a pelletizing plant and its reduction reactors ask for.
+    j["share_8_16mm"] = passing(16.0) - passing(8.0);
+    j["share_9_5_12_5mm"] = passing(12.5) - passing(9.5);
+  } else {
+    for (const char* k : {"d10_mm", "d50_mm", "d90_mm", "share_8_16mm", "share_9_5_12_5mm"})
+      j[k] = nullptr;
+  }
+  return j;
+}
+
 nlohmann::json screen_kpis(const std::filesystem::path& dir, std::string* warning) {
   nlohmann::json run;
   {
@@ -300,6 +363,33 @@ nlohmann::json screen_kpis(const std::filesystem::path& dir, std::string* warnin
                     {"undersize_d50c_mm", finite_or_null(d50c)},
                     {"oversize_d50_mm", finite_or_null(o50)}};
   write_file_atomic(dir / "partition.csv", csv);
+
+  // The size distribution of the feed and of every stream over the window, as a sieve analysis
+  // reports it: the classes' bounds are the sieves (stream_size_distribution()).
+  {
+    std::vector<double> lower(f.class_d.size(), 0.0), upper(f.class_d.size(), 0.0),
+        feed_kg(f.class_d.size(), 0.0);
+    const std::size_t c_lo = classes.column("lower_mm"), c_hi = classes.column("upper_mm");
+    for (std::size_t r = 0; r < classes.rows(); ++r) {
+      const auto c = static_cast<std::size_t>(classes.number(r, c_class));
+      lower[c] = classes.number(r, c_lo);
+      upper[c] = classes.number(r, c_hi);
+      feed_kg[c] += classes.number(r, c_kg);
+    }
+    auto stream_kg = [&](const std::string& who) {
+      std::vector<double> kg(f.class_d.size(), 0.0);
+      for (std::size_t q = 0; q < f.streams.size(); ++q)
+        if (f.kinds[q] == who || f.streams[q] == who)
+          for (std::size_t c = 0; c < f.class_d.size(); ++c)
+            for (std::size_t b = b0; b < f.nbin; ++b) kg[c] += f.kg[q][c][b];
+      return kg;
+    };
+    nlohmann::json psd = nlohmann::json::object();
+    psd["feed"] = stream_size_distribution(f.class_d, lower, upper, feed_kg);
+    for (const auto& who : cols)
+      psd[who] = stream_size_distribution(f.class_d, lower, upper, stream_kg(who));
+    j["size_distributions"] = psd;
+  }
   write_file_atomic(dir / "kpis.json", j.dump(2) + "\n");
   if (warning && !j["window"]["steady"].get<bool>())
     *warning += std::string(warning->empty() ? "" : "; ") +

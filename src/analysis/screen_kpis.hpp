@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 namespace pdem {
 
@@ -17,5 +18,16 @@ nlohmann::json screen_kpis(const std::filesystem::path& run_dir, std::string* wa
 // d at which an increasing partition curve crosses `level`, by linear interpolation in log d
 // between the first pair of points that brackets it; NaN when it never does.
 double cut_size(const std::vector<double>& d, const std::vector<double>& curve, double level);
+
+// The size distribution of a stream from its mass per class (kg, by class index; d, lower and
+// upper: the classes' diameters and bounds, mm): per class its mass fraction and the passing at
+// its upper bound (%); d10, d50 and d90 (mm) on the cumulative passing curve (each class's mass
+// spread over its bounds linearly in log d, as a sieve analysis with the bounds as sieves reads
+// it); and the mass shares between 8 and 16 mm and between 9.5 and 12.5 mm on that curve. Nulls
+// for an empty stream.
+nlohmann::json stream_size_distribution(const std::vector<double>& d,
+                                        const std::vector<double>& lower,
+                                        const std::vector<double>& upper,
+                                        const std::vector<double>& kg);
 
 }  // namespace pdem

@@ -61,6 +61,25 @@ int report_screen_kpis(const std::filesystem::path& dir) {
     fmt::print("  undersize cut d50 {:.2f} mm, Ecart probable {:.2f} mm\n",
                p["undersize_d50_mm"].get<double>(),
                p["undersize_ep_mm"].is_null() ? 0.0 : p["undersize_ep_mm"].get<double>());
+  if (k.contains("size_distributions")) {  // what each stream is made of, as a sieve reads it
+    const auto& psd = k["size_distributions"];
+    auto mm = [](const nlohmann::json& v) {
+      return v.is_null() ? std::string("n/a") : fmt::format("{:.2f}", v.get<double>());
+    };
+    auto pct = [](const nlohmann::json& v) {
+      return v.is_null() ? std::string("n/a") : fmt::format("{:.1f} %", 100.0 * v.get<double>());
+    };
+    fmt::print("stream sizes (d10 / d50 / d90 mm; share 8-16 mm, 9.5-12.5 mm):\n");
+    for (const auto& [key, label] :
+         {std::pair{"feed", "feed"}, std::pair{"undersize", "undersize"},
+          std::pair{"onsize", "on-size"}, std::pair{"oversize", "oversize"}}) {
+      if (!psd.contains(key)) continue;
+      const auto& q = psd[key];
+      fmt::print("  {:<10} {:>6} / {:>6} / {:>6}   {:>7}, {:>7}\n", label, mm(q["d10_mm"]),
+                 mm(q["d50_mm"]), mm(q["d90_mm"]), pct(q["share_8_16mm"]),
+                 pct(q["share_9_5_12_5mm"]));
+    }
+  }
   fmt::print("sector (x{}): on-size {:.4g} t/h, product lost {:.4g} t/h -> {}/kpis.json\n",
              k["sector_factor"].get<double>(), k["sector"]["onsize_tph"].get<double>(),
              k["sector"]["total_loss_tph"].get<double>(), dir.string());

@@ -154,3 +154,34 @@ TEST(ScreenKpis, StationaryNoiseAfterTheTransientIsSteady) {
   EXPECT_GE(w.first, 25u);
   EXPECT_LE(w.first, 40u);
 }
+
+namespace {
+
+// The streams' size distributions of the known screen, counted by hand: the on-size stream
+// holds 0.005 kg of 6 mm (5.9-6.1), 0.36 of 12 mm (11-13) and 0.015 of 20 mm (19-21) per bin.
+TEST(ScreenKpis, StreamSizeDistributionsAsASieveReadsThem) {
+  const auto k = pdem::screen_kpis(make_run("psd", 0.0));
+  const auto& on = k["size_distributions"]["onsize"];
+  const double tot = 0.005 + 0.36 + 0.015;
+  EXPECT_NEAR(on["classes"][0]["mass_fraction"].get<double>(), 0.005 / tot, 1e-12);
+  EXPECT_NEAR(on["classes"][1]["passing_upper_pct"].get<double>(), 100.0 * 0.365 / tot, 1e-9);
+  // 8 and 16 mm fall between classes: the share is the 12 mm class alone.
+  EXPECT_NEAR(on["share_8_16mm"].get<double>(), 0.36 / tot, 1e-12);
+  // 12.5 mm cuts the 11-13 mm class: the part of it below, in log d.
+  const double cut = std::log(12.5 / 11.0) / std::log(13.0 / 11.0);
+  EXPECT_NEAR(on["share_9_5_12_5mm"].get<double>(), 0.36 * cut / tot, 1e-12);
+  // d50 inside the 11-13 mm class: where 0.005 + 0.36 t reaches half the total.
+  const double t50 = (0.5 * tot - 0.005) / 0.36;
+  EXPECT_NEAR(on["d50_mm"].get<double>(), 11.0 * std::pow(13.0 / 11.0, t50), 1e-9);
+  // The undersize: 0.045 kg of 6 mm, 0.02 of 12 mm; d10 inside the 6 mm class.
+  const auto& un = k["size_distributions"]["undersize"];
+  const double tu = 0.045 + 0.02;
+  EXPECT_NEAR(un["d10_mm"].get<double>(), 5.9 * std::pow(6.1 / 5.9, 0.1 * tu / 0.045), 1e-9);
+  EXPECT_NEAR(un["d90_mm"].get<double>(), 11.0 * std::pow(13.0 / 11.0, (0.9 * tu - 0.045) / 0.02),
+              1e-9);
+  // The feed: its classes as inserted (10 / 80 / 10 %); the spill stream is empty.
+  EXPECT_NEAR(k["size_distributions"]["feed"]["share_8_16mm"].get<double>(), 0.8, 1e-12);
+  EXPECT_TRUE(k["size_distributions"]["spill"]["d50_mm"].is_null());
+}
+
+}  // namespace
