@@ -78,7 +78,7 @@ struct Model {
   // Guards (core/guards.hpp), 0: off. A particle may move at most this share of its radius in
   // one step, and two particles may overlap by at most this share of the smaller radius.
   double guard_step_fraction = 0.5;
-  double guard_overlap_fraction = 0.5;
+  double guard_overlap_fraction = 0.75;
   std::uint64_t seed = 0;
   // Keep the force of every mesh contact (State::mesh_contact_force) for mesh_reactions(): set
   // by [output] mesh_forces_csv, or by a caller that reads the forces itself.

@@ -446,10 +446,10 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
     sim.fail("skin_check", "unknown skin check \"" + skin_check + "\"",
              "use \"local\" (the default) or \"global\"");
   m.guard_step_fraction = sim.positive("guard_step_fraction", 0.5, true);
-  m.guard_overlap_fraction = sim.positive("guard_overlap_fraction", 0.5, true);
+  m.guard_overlap_fraction = sim.positive("guard_overlap_fraction", 0.75, true);
   if (m.guard_overlap_fraction >= 1.0)
     sim.fail("guard_overlap_fraction", "must be below 1 (an overlap of the whole smaller radius)",
-             "0.5 is the default; 0 turns the guard off");
+             "0.75 is the default; 0 turns the guard off");
   sim.finish();
 
   // [domain] (a screen builds its own)
