@@ -43,6 +43,12 @@ std::string format_duration(double s) {
   return fmt::format("{}s", t);
 }
 
+// Metres as millimetres the way the case gave them: rounded to the nanometre, so that 18 mm read
+// as 0.018 m comes back as 18, not 18.000000000000004.
+double to_mm(double m) {
+  return std::round(m * 1e9) / 1e6;
+}
+
 // classes.csv: per factory and size class, the target mass fraction and what was inserted.
 std::string classes_csv(const Model& m, const State& s) {
   std::string t =
@@ -64,12 +70,18 @@ std::string classes_csv(const Model& m, const State& s) {
 
 // streams.csv: mass and count collected per sink and size class in each time bin (long format).
 std::string streams_csv(const Model& m, const State& s) {
-  std::string t = "t_start,t_end,sink,class,diameter_mm,mass_kg,count\n";
+  // A screen's table also gives each row as t/h per whole screen (the slice's rate scaled by
+  // width over simulated width), so that no one rescales by hand.
+  const bool screen = m.screen.present && m.screen.simulated_width > 0.0;
+  const double to_screen_tph = screen ? 3.6 * m.screen.width / m.screen.simulated_width : 0.0;
+  std::string t = std::string("t_start,t_end,sink,class,diameter_mm,mass_kg,count") +
+                  (screen ? ",screen_tph\n" : "\n");
   const double w = m.output.streams_interval;
   // At least one bin, however long the interval against the run (a run shorter than a
-  // billionth of its interval would round to none).
+  // billionth of its interval would round to none). The last step ends up to a step past the
+  // duration: that sliver joins the last bin instead of making a bin of its own.
   const std::size_t nbin =
-      std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(s.time / w - 1e-9)));
+      std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil((s.time - m.dt) / w - 1e-9)));
   const std::size_t ncls = m.classes.size() + 1;  // last column: particles without a class
   for (std::size_t k = 0; k < m.sinks.size(); ++k) {
     std::vector<double> kg(nbin * ncls, 0.0);
@@ -86,9 +98,13 @@ std::string streams_csv(const Model& m, const State& s) {
         if (c + 1 == ncls && cnt[b * ncls + c] == 0) continue;
         const double dmm = c + 1 < ncls ? 1e3 * m.classes[c].diameter : 0.0;
         const double t0 = static_cast<double>(b) * w;
-        t += fmt::format("{:.6g},{:.6g},{},{},{:.6g},{:.9g},{}\n", t0, std::min(s.time, t0 + w),
-                         m.sinks[k].name, c + 1 < ncls ? static_cast<long>(c) : -1L, dmm,
-                         kg[b * ncls + c], cnt[b * ncls + c]);
+        const double t1 = std::min(s.time, t0 + w);
+        t += fmt::format("{:.6g},{:.6g},{},{},{:.6g},{:.9g},{}", t0, t1, m.sinks[k].name,
+                         c + 1 < ncls ? static_cast<long>(c) : -1L, dmm, kg[b * ncls + c],
+                         cnt[b * ncls + c]);
+        if (screen)
+          t += fmt::format(",{:.6g}", t1 > t0 ? kg[b * ncls + c] / (t1 - t0) * to_screen_tph : 0.0);
+        t += '\n';
       }
   }
   return t;
@@ -215,13 +231,13 @@ nlohmann::json run_json(const Case& c, const State& s, const RunSummary& r, int 
     for (const auto& st : si.streams) streams.push_back({{"sink", st.sink}, {"kind", st.kind}});
     for (const auto& sec : si.sections) {
       std::vector<double> gaps_mm;
-      for (double g : sec.gaps) gaps_mm.push_back(1e3 * g);
+      for (double g : sec.gaps) gaps_mm.push_back(to_mm(g));
       sections.push_back({{"name", sec.name},
                           {"stream", sec.stream},
                           {"length_m", sec.length},
                           {"built_length_m", sec.built_length},
                           {"gaps_mm", gaps_mm},
-                          {"roll_diameter_mm", 1e3 * sec.roll_diameter},
+                          {"roll_diameter_mm", to_mm(sec.roll_diameter)},
                           {"speed_rpm", sec.speed_rpm},
                           {"rolls", sec.rolls}});
     }
@@ -231,8 +247,8 @@ nlohmann::json run_json(const Case& c, const State& s, const RunSummary& r, int 
                    {"sector_factor", si.sector_factor},
                    {"feed_tph", si.feed_tph},
                    {"inclination_deg", si.inclination_deg},
-                   {"fines_below_mm", 1e3 * si.fines_below},
-                   {"coarse_above_mm", 1e3 * si.coarse_above},
+                   {"fines_below_mm", to_mm(si.fines_below)},
+                   {"coarse_above_mm", to_mm(si.coarse_above)},
                    {"rolls", si.rolls},
                    {"deck_length_m", si.deck_length},
                    {"streams", streams},
