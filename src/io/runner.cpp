@@ -465,8 +465,9 @@ void run_steps(const Case& c, const RunOptions& opt, State& s, RunCounters& rc, 
       perf_row();
       rc.next_streams += m.output.streams_interval;
     }
+    // (not on the step before the last: the end writes one)
     if (m.output.checkpoint_interval > 0.0 && s.time + 0.5 * m.dt >= rc.next_checkpoint &&
-        s.step < nsteps) {
+        s.step + 1 < nsteps) {
       while (rc.next_checkpoint <= s.time + 0.5 * m.dt)
         rc.next_checkpoint += m.output.checkpoint_interval;
       checkpoint("running");
