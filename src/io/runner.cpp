@@ -333,6 +333,9 @@ void run_steps(const Case& c, const RunOptions& opt, State& s, RunCounters& rc, 
     }
     if (write) write_file_atomic(out / m.output.mesh_forces_csv, rc.mesh_rows);
   };
+  if (resumed && m.output.checkpoint_interval > 0.0)  // its own interval, which may be new
+    rc.next_checkpoint = (std::floor(s.time / m.output.checkpoint_interval + 1e-9) + 1.0) *
+                         m.output.checkpoint_interval;
   if (!resumed) {
     if (imported) {  // the outputs go on from the checkpoint's time, on the case's own grids
       const double t0 = s.time, w = m.output.streams_interval;
@@ -443,8 +446,10 @@ void run_steps(const Case& c, const RunOptions& opt, State& s, RunCounters& rc, 
     throw std::runtime_error(fmt::format(
         "the run went wrong: {}{}. The last checkpoint before it is {} (t = {:.6g} s): start the "
         "corrected case (a smaller simulation.dt, ...) from it with --from-checkpoint {}, or rerun "
-        "it",
-        *finding, saved, last_checkpoint, checkpoint_time, (out / last_checkpoint).string()));
+        "it. For a checkpoint just before the failure, --resume this folder with --set "
+        "output.checkpoint_interval={:.3g}: the run repeats itself bit for bit up to it",
+        *finding, saved, last_checkpoint, checkpoint_time, (out / last_checkpoint).string(),
+        32.0 * m.dt));
   };
   auto last_report = t0;
   std::int64_t last_steps = r.steps;
