@@ -23,9 +23,19 @@ namespace pdem {
 namespace {
 
 // What `run`, `kpis` and `report` write in a run's folder themselves.
-constexpr const char* k_run_files[] = {
-    "run.json", "classes.csv", "collected.csv", "performance.csv", "particles.pvd", "walls.pvd",
-    "vtk",      "kpis.json",   "partition.csv", "report.html",     "charts.json",   "checkpoints"};
+constexpr const char* k_run_files[] = {"run.json",
+                                       "classes.csv",
+                                       "collected.csv",
+                                       "performance.csv",
+                                       "particles.pvd",
+                                       "walls.pvd",
+                                       "vtk",
+                                       "kpis.json",
+                                       "partition.csv",
+                                       "report.html",
+                                       "charts.json",
+                                       "checkpoints",
+                                       "failure_particles.vtp"};
 
 std::string fnv1a_hex(const std::string& bytes) {
   std::uint64_t h = 1469598103934665603ull;
