@@ -573,8 +573,7 @@ fs::path write_checkpoint(const fs::path& out_dir, const Case& c, const State& s
 
 namespace {
 
-// The rest of a checkpoint after the State's arrays: factories, sinks, counters (they need the
-// model's factory and sink counts).
+// The rest of a checkpoint after the State's arrays: factories, sinks, the runner's counters.
 void read_tail(Reader& r, LoadedCheckpoint& out) {
   State& s = out.state;
   const auto nfac = r.pod<std::uint64_t>();

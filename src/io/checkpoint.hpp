@@ -4,8 +4,9 @@
 // with the same bits as if it had never stopped.
 //
 // File layout (little-endian, as the machine writes it): the magic "PDEMCKPT", a format number,
-// the pelletdem version, the model fingerprint, the case hash, the time and step, the State's
-// fields, the runner's counters, and last the FNV-1a 64 checksum of every byte before it.
+// the pelletdem version, the model, geometry and contact-law fingerprints, the case hash, the
+// material names, the time and step, the State's fields, the factories and sinks (with their
+// counts), the runner's counters, and last the FNV-1a 64 checksum of every byte before it.
 #pragma once
 
 #include <cstdint>
