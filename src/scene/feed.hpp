@@ -87,7 +87,7 @@ struct FactoryState {
   // s, from when the rate is owed: the factory's start, or where a run started from another's
   // checkpoint (--from-checkpoint) took over the bed
   double owed_from = 0.0;
-  double shortfall_kg = 0.0;               // mass it could not place at the last batch
+  double shortfall_kg = 0.0;  // mass it could not place at the last batch
 };
 
 // One particle collected by a sink.
