@@ -290,6 +290,7 @@ void run_steps(const Case& c, const RunOptions& opt, State& s, RunCounters& rc, 
   std::unique_ptr<VtkSeries> vtk;
   if (m.output.vtk_interval > 0.0) {
     vtk = std::make_unique<VtkSeries>(out);
+    if (m.screen.present) vtk->set_size_categories({m.screen.fines_below, m.screen.coarse_above});
     if (resumed) vtk->restore(rc.vtk_particles, rc.vtk_walls);
   }
   auto maybe_vtk = [&] {

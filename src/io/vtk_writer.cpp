@@ -335,7 +335,8 @@ void check_size(const BigVector<T>& v, std::size_t n, const char* name) {
 
 }  // namespace
 
-void write_particles_vtp(const fs::path& path, double time, const Particles& p) {
+void write_particles_vtp(const fs::path& path, double time, const Particles& p,
+                         const SizeCategories* categories) {
   const std::size_t n = p.size();
   check_size(p.radius, n, "radius");
   check_size(p.pos, n, "pos");
@@ -377,6 +378,19 @@ void write_particles_vtp(const fs::path& path, double time, const Particles& p) 
   row(a.array<std::uint32_t>("id", 1, n, scalar_field(p.id)));
   row(a.array<std::uint16_t>("material", 1, n, scalar_field(p.material)));
   row(a.array<std::int32_t>("class", 1, n, scalar_field(p.size_class)));
+  // The diameter as a plant reads it, and the size category (fines / product / coarse).
+  row(a.array<double>("diameter_mm", 1, n, [&order, &p](AtomicFile& f) {
+    for (std::uint32_t k : order) f.put(2e3 * p.radius[k]);
+  }));
+  row(a.array<std::int32_t>("category", 1, n, [&order, &p, categories](AtomicFile& f) {
+    for (std::uint32_t k : order) {
+      const double d = 2.0 * p.radius[k];
+      f.put(static_cast<std::int32_t>(!categories                    ? -1
+                                      : d < categories->fines_below  ? 0
+                                      : d > categories->coarse_above ? 2
+                                                                     : 1));
+    }
+  }));
   xml += "      </PointData>\n      <Points>\n";
   row(a.array<double>("Points", 3, n, vec_field(p.pos)));
   xml += "      </Points>\n      <Verts>\n";
@@ -448,7 +462,7 @@ fs::path VtkSeries::frame_file(const Series& s) {
 
 fs::path VtkSeries::write_particles(double time, const Particles& p) {
   const fs::path rel = frame_file(particles_);
-  write_particles_vtp(dir_ / rel, time, p);
+  write_particles_vtp(dir_ / rel, time, p, categories_ ? &*categories_ : nullptr);
   particles_.frames.emplace_back(time, rel.generic_string());
   write_pvd(particles_);
   return dir_ / rel;

@@ -85,7 +85,13 @@ struct VtkWalls {
 // Write one particle frame / one wall frame to `path` (atomically: path.tmp, then rename).
 // Throws std::runtime_error naming the file when it cannot be written, std::invalid_argument on
 // inconsistent input (field sizes of p, vertex counts of meshes, cylinder_facets < 3).
-void write_particles_vtp(const std::filesystem::path& path, double time, const Particles& p);
+// Size categories of a screen's feed, for the `category` array: 0 fines (diameter below
+// fines_below), 1 product, 2 coarse (above coarse_above); m. Without them the array is -1.
+struct SizeCategories {
+  double fines_below = 0.0, coarse_above = 0.0;
+};
+void write_particles_vtp(const std::filesystem::path& path, double time, const Particles& p,
+                         const SizeCategories* categories = nullptr);
 void write_walls_vtp(const std::filesystem::path& path, double time, const VtkWalls& walls);
 
 // Both series of a run, sharing one output folder. Frame numbers count per series from 0.
@@ -99,6 +105,8 @@ class VtkSeries {
   // Write <dir>/vtk/<particles_base>_<k>.vtp, then rewrite <dir>/<particles_base>.pvd.
   // Returns the path of the .vtp.
   std::filesystem::path write_particles(double time, const Particles& p);
+  // The particles' frames get a `category` array from these thresholds (a screen's).
+  void set_size_categories(SizeCategories c) { categories_ = c; }
   // Write <dir>/vtk/<walls_base>_<k>.vtp, then rewrite <dir>/<walls_base>.pvd.
   std::filesystem::path write_walls(double time, const VtkWalls& walls);
 
@@ -123,6 +131,7 @@ class VtkSeries {
 
   std::filesystem::path dir_;
   Series particles_, walls_;
+  std::optional<SizeCategories> categories_;
 };
 
 }  // namespace pdem

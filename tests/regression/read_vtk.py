@@ -132,7 +132,8 @@ def check_particles(pd, f, where):
     for name, vtk_type, ncomp in (("radius", VTK_DOUBLE, 1), ("velocity", VTK_DOUBLE, 3),
                                   ("angular_velocity", VTK_DOUBLE, 3), ("force", VTK_DOUBLE, 3),
                                   ("id", VTK_UNSIGNED_INT, 1), ("material", VTK_UNSIGNED_SHORT, 1),
-                                  ("class", VTK_INT, 1)):
+                                  ("class", VTK_INT, 1), ("diameter_mm", VTK_DOUBLE, 1),
+                                  ("category", VTK_INT, 1)):
         a = array(pdata, name, vtk_type, ncomp, n, where)
         if a is not None:
             compare(values(a), f[name], name, where)

@@ -117,8 +117,8 @@ json particle_frame(const pdem::Particles& p, double time, const std::string& fi
   std::map<std::uint32_t, std::size_t> by_id;
   for (std::size_t k = 0; k < p.size(); ++k) by_id[p.id[k]] = k;
   json f = {{"time", time}, {"file", file}, {"n", p.size()}};
-  for (const char* key :
-       {"points", "radius", "velocity", "angular_velocity", "force", "id", "material", "class"})
+  for (const char* key : {"points", "radius", "velocity", "angular_velocity", "force", "id",
+                          "material", "class", "diameter_mm", "category"})
     f[key] = json::array();
   for (const auto& [id, k] : by_id) {
     f["points"].push_back(vec(p.pos[k]));
@@ -129,6 +129,10 @@ json particle_frame(const pdem::Particles& p, double time, const std::string& fi
     f["id"].push_back(id);
     f["material"].push_back(p.material[k]);
     f["class"].push_back(p.size_class[k]);
+    f["diameter_mm"].push_back(2e3 * p.radius[k]);
+    // the series' categories: fines below 10 mm, coarse above 14 mm (write_all())
+    const double d = 2.0 * p.radius[k];
+    f["category"].push_back(d < 0.010 ? 0 : (d > 0.014 ? 2 : 1));
   }
   return f;
 }
@@ -280,6 +284,7 @@ json write_all(const fs::path& dir) {
   json walls = {{"pvd", "walls.pvd"}, {"kind", "walls"}, {"frames", json::array()}};
   const Scene s = make_scene();
   pdem::VtkSeries vtk(dir);
+  vtk.set_size_categories({0.010, 0.014});
   const double times[3] = {0.0, 0.05, 0.1 + 1.0 / 3.0};
   for (int f = 0; f < 3; ++f) {
     const pdem::Particles p = make_particles(f < 2 ? 300 : 350, f);
