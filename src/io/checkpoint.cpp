@@ -291,142 +291,11 @@ std::string read_whole(const fs::path& file) {
 
 }  // namespace
 
-std::string model_fingerprint(const Case& c) {
-  const Model& m = c.model;
-  Digest d;
-  d.pod(m.materials.size());
-  for (const Material& mat : m.materials) {
-    d.str(mat.name);
-    for (double v : {mat.density, mat.poisson, mat.youngs_modulus, mat.shear_modulus,
-                     mat.yield_strength, mat.contact_radius_factor})
-      d.pod(v);
-  }
-  static_assert(sizeof(PairParams) % sizeof(double) == 0);
-  for (const PairParams& pp : m.pairs) {  // every field a double (pair_params.hpp)
-    double v[sizeof(PairParams) / sizeof(double)];
-    std::memcpy(v, &pp, sizeof pp);
-    for (double x : v) d.pod(x);
-  }
-  for (const std::uint8_t b : m.pair_defined) d.pod(b);
-  d.pod(m.normal);
-  d.pod(m.rolling);
-  d.pod(m.planes.size());
-  for (const PlaneWall& w : m.planes) {
-    d.vec3(w.point);
-    d.vec3(w.normal);
-    d.pod(w.material);
-    d.vec3(w.surface_velocity);
-    d.pod(w.frictionless);
-  }
-  d.pod(m.rects.size());
-  for (const RectWall& w : m.rects) {
-    d.vec3(w.center);
-    d.vec3(w.normal);
-    d.vec3(w.u);
-    d.pod(w.half_u);
-    d.pod(w.half_v);
-    d.vec3(w.surface_velocity);
-    d.common(w.common);
-  }
-  d.pod(m.boxes.size());
-  for (const BoxWall& w : m.boxes) {
-    d.vec3(w.min);
-    d.vec3(w.max);
-    d.common(w.common);
-  }
-  d.pod(m.cylinders.size());
-  for (const CylinderWall& w : m.cylinders) {
-    d.vec3(w.center);
-    d.vec3(w.axis);
-    d.pod(w.radius);
-    d.pod(w.half_length);
-    d.pod(w.omega);
-    d.common(w.common);
-    d.pod(w.facets);
-  }
-  d.pod(m.meshes.size());
-  for (const MeshWall& w : m.meshes) {
-    d.pod(w.vertices.size());
-    for (const Vec3& v : w.vertices) d.vec3(v);
-    d.pod(w.triangles.size());
-    for (const auto& t : w.triangles)
-      for (const std::uint32_t k : t) d.pod(k);
-    d.vec3(w.motion.velocity);
-    d.vec3(w.motion.axis_point);
-    d.vec3(w.motion.axis);
-    d.pod(w.motion.omega);
-    d.pod(w.motion.start);
-    d.pod(w.motion.stop);
-    d.common(w.common);
-  }
-  for (const bool p : m.periodic) d.pod(p);
-  d.pod(m.factories.size());
-  for (const Factory& f : m.factories) {
-    d.str(f.name);
-    d.pod(f.material);
-    d.vec3(f.box_min);
-    d.vec3(f.box_max);
-    // A factory that feeds to the end (its stop at the duration, the default) feeds on when the
-    // run is made longer.
-    const double stop = f.stop >= m.duration ? std::numeric_limits<double>::infinity() : f.stop;
-    for (double v : {f.mass_rate, f.start, stop, f.interval}) d.pod(v);
-    d.vec3(f.velocity);
-    d.pod(f.classes.size());
-    for (const SizeClass& k : f.classes)
-      for (double v : {k.diameter, k.lower, k.upper, k.mass_fraction}) d.pod(v);
-    d.pod(f.class_offset);
-    d.pod(f.seed);
-    d.pod(f.max_attempts);
-  }
-  d.pod(m.sinks.size());
-  for (const Sink& k : m.sinks) {
-    d.str(k.name);
-    d.pod(k.boxes.size());
-    for (const SinkBox& b : k.boxes) {
-      d.vec3(b.min);
-      d.vec3(b.max);
-    }
-  }
-  d.vec3(m.domain_min);
-  d.vec3(m.domain_max);
-  d.vec3(m.gravity);
-  for (double v : {m.dt, m.skin, m.skin_steps, m.skin_cap}) d.pod(v);
-  d.pod(m.skin_check_local);
-  d.pod(m.seed);
-  d.pod(m.record_mesh_forces);
-  d.pod(c.particles.size());
-  for (const ParticleInit& p : c.particles) {
-    d.pod(p.material);
-    d.pod(p.radius);
-    d.vec3(p.pos);
-    d.vec3(p.vel);
-    d.vec3(p.omega);
-    d.pod(p.fixed);
-    d.pod(p.size_class);
-  }
-  return d.hex();
-}
-
 namespace {
 
-// What a contact's memory means: the contact and rolling models and every pair's coefficients.
-std::string contact_fingerprint(const Model& m) {
-  Digest d;
-  d.pod(m.normal);
-  d.pod(m.rolling);
-  d.pod(m.pairs.size());
-  for (const PairParams& pp : m.pairs) {
-    double v[sizeof(PairParams) / sizeof(double)];
-    std::memcpy(v, &pp, sizeof pp);
-    for (double x : v) d.pod(x);
-  }
-  return d.hex();
-}
-
-}  // namespace
-
-std::string geometry_fingerprint(const Model& m) {
-  Digest d;
+// The walls' shapes and poses over time, the domain and its periodic axes
+// (geometry_fingerprint()).
+void add_geometry(Digest& d, const Model& m) {
   d.pod(m.planes.size());
   for (const PlaneWall& w : m.planes) {
     d.vec3(w.point);
@@ -473,6 +342,108 @@ std::string geometry_fingerprint(const Model& m) {
   for (const bool p : m.periodic) d.pod(p);
   d.vec3(m.domain_min);
   d.vec3(m.domain_max);
+}
+
+// What a contact's memory means: the contact and rolling models and every pair's coefficients
+// (contact_fingerprint()).
+void add_contact(Digest& d, const Model& m) {
+  d.pod(m.normal);
+  d.pod(m.rolling);
+  d.pod(m.pairs.size());
+  static_assert(sizeof(PairParams) % sizeof(double) == 0);
+  for (const PairParams& pp : m.pairs) {  // every field a double (pair_params.hpp)
+    double v[sizeof(PairParams) / sizeof(double)];
+    std::memcpy(v, &pp, sizeof pp);
+    for (double x : v) d.pod(x);
+  }
+}
+
+std::string contact_fingerprint(const Model& m) {
+  Digest d;
+  add_contact(d, m);
+  return d.hex();
+}
+
+}  // namespace
+
+std::string geometry_fingerprint(const Model& m) {
+  Digest d;
+  add_geometry(d, m);
+  return d.hex();
+}
+
+std::string model_fingerprint(const Case& c) {
+  const Model& m = c.model;
+  Digest d;
+  add_geometry(d, m);
+  add_contact(d, m);
+  // What else the trajectory depends on: materials, the walls' own materials, belts and speeds,
+  // the feed and the sinks, the time step and the initial particles.
+  d.pod(m.materials.size());
+  for (const Material& mat : m.materials) {
+    d.str(mat.name);
+    for (double v : {mat.density, mat.poisson, mat.youngs_modulus, mat.shear_modulus,
+                     mat.yield_strength, mat.contact_radius_factor})
+      d.pod(v);
+  }
+  for (const std::uint8_t b : m.pair_defined) d.pod(b);
+  for (const PlaneWall& w : m.planes) {
+    d.pod(w.material);
+    d.vec3(w.surface_velocity);
+    d.pod(w.frictionless);
+  }
+  for (const RectWall& w : m.rects) {
+    d.vec3(w.surface_velocity);
+    d.common(w.common);
+  }
+  for (const BoxWall& w : m.boxes) d.common(w.common);
+  for (const CylinderWall& w : m.cylinders) {
+    d.pod(w.omega);
+    d.common(w.common);
+  }
+  for (const MeshWall& w : m.meshes) d.common(w.common);
+  d.pod(m.factories.size());
+  for (const Factory& f : m.factories) {
+    d.str(f.name);
+    d.pod(f.material);
+    d.vec3(f.box_min);
+    d.vec3(f.box_max);
+    // A factory that feeds to the end (its stop at the duration, the default) feeds on when the
+    // run is made longer.
+    const double stop = f.stop >= m.duration ? std::numeric_limits<double>::infinity() : f.stop;
+    for (double v : {f.mass_rate, f.start, stop, f.interval}) d.pod(v);
+    d.vec3(f.velocity);
+    d.pod(f.classes.size());
+    for (const SizeClass& k : f.classes)
+      for (double v : {k.diameter, k.lower, k.upper, k.mass_fraction}) d.pod(v);
+    d.pod(f.class_offset);
+    d.pod(f.seed);
+    d.pod(f.max_attempts);
+  }
+  d.pod(m.sinks.size());
+  for (const Sink& k : m.sinks) {
+    d.str(k.name);
+    d.pod(k.boxes.size());
+    for (const SinkBox& b : k.boxes) {
+      d.vec3(b.min);
+      d.vec3(b.max);
+    }
+  }
+  d.vec3(m.gravity);
+  for (double v : {m.dt, m.skin, m.skin_steps, m.skin_cap}) d.pod(v);
+  d.pod(m.skin_check_local);
+  d.pod(m.seed);
+  d.pod(m.record_mesh_forces);
+  d.pod(c.particles.size());
+  for (const ParticleInit& p : c.particles) {
+    d.pod(p.material);
+    d.pod(p.radius);
+    d.vec3(p.pos);
+    d.vec3(p.vel);
+    d.vec3(p.omega);
+    d.pod(p.fixed);
+    d.pod(p.size_class);
+  }
   return d.hex();
 }
 
