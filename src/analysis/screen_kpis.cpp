@@ -308,22 +308,32 @@ nlohmann::json screen_kpis(const std::filesystem::path& dir, std::string* warnin
   std::string csv = "class,diameter_mm,category,feed_mass_fraction";
   for (const auto& c : cols) csv += ",to_" + c;
   csv += ",outflow_kg,undersize_d50_mm,undersize_ep_mm\n";
+  // What reached each column's streams in the window, per class (kg); the feed per class and
+  // the classes' bounds from classes.csv.
+  std::vector<std::vector<double>> window_kg(cols.size(),
+                                             std::vector<double>(f.class_d.size(), 0.0));
+  for (std::size_t w = 0; w < cols.size(); ++w)
+    for (std::size_t q = 0; q < f.streams.size(); ++q)
+      if (f.kinds[q] == cols[w] || f.streams[q] == cols[w])
+        for (std::size_t c = 0; c < f.class_d.size(); ++c)
+          for (std::size_t b = b0; b < f.nbin; ++b) window_kg[w][c] += f.kg[q][c][b];
+  std::vector<double> lower(f.class_d.size(), 0.0), upper(f.class_d.size(), 0.0),
+      feed_kg(f.class_d.size(), 0.0);
+  {
+    const std::size_t c_lo = classes.column("lower_mm"), c_hi = classes.column("upper_mm");
+    for (std::size_t r = 0; r < classes.rows(); ++r) {
+      const auto c = static_cast<std::size_t>(classes.number(r, c_class));
+      lower[c] = classes.number(r, c_lo);
+      upper[c] = classes.number(r, c_hi);
+      feed_kg[c] += classes.number(r, c_kg);
+    }
+  }
   std::vector<std::string> rows;
   for (std::size_t c = 0; c < f.class_d.size(); ++c) {
-    double total = 0.0;
     std::vector<double> part;
-    for (const auto& who : cols) {
-      double s = 0.0;
-      for (std::size_t q = 0; q < f.streams.size(); ++q)
-        if (f.kinds[q] == who || f.streams[q] == who)
-          for (std::size_t b = b0; b < f.nbin; ++b) s += f.kg[q][c][b];
-      part.push_back(s);
-    }
-    total = part[0] + part[1] + part[2] + part[3];
-    double class_feed = 0.0;
-    for (std::size_t r = 0; r < classes.rows(); ++r)
-      if (static_cast<std::size_t>(classes.number(r, c_class)) == c)
-        class_feed += classes.number(r, c_kg);
+    for (std::size_t w = 0; w < cols.size(); ++w) part.push_back(window_kg[w][c]);
+    const double total = part[0] + part[1] + part[2] + part[3];
+    const double class_feed = feed_kg[c];
     std::string row = fmt::format("{},{:.6g},{},{:.9g}", c, f.class_d[c],
                                   f.class_cat[c] == k_fines     ? "fines"
                                   : f.class_cat[c] == k_product ? "product"
@@ -367,27 +377,10 @@ nlohmann::json screen_kpis(const std::filesystem::path& dir, std::string* warnin
   // The size distribution of the feed and of every stream over the window, as a sieve analysis
   // reports it: the classes' bounds are the sieves (stream_size_distribution()).
   {
-    std::vector<double> lower(f.class_d.size(), 0.0), upper(f.class_d.size(), 0.0),
-        feed_kg(f.class_d.size(), 0.0);
-    const std::size_t c_lo = classes.column("lower_mm"), c_hi = classes.column("upper_mm");
-    for (std::size_t r = 0; r < classes.rows(); ++r) {
-      const auto c = static_cast<std::size_t>(classes.number(r, c_class));
-      lower[c] = classes.number(r, c_lo);
-      upper[c] = classes.number(r, c_hi);
-      feed_kg[c] += classes.number(r, c_kg);
-    }
-    auto stream_kg = [&](const std::string& who) {
-      std::vector<double> kg(f.class_d.size(), 0.0);
-      for (std::size_t q = 0; q < f.streams.size(); ++q)
-        if (f.kinds[q] == who || f.streams[q] == who)
-          for (std::size_t c = 0; c < f.class_d.size(); ++c)
-            for (std::size_t b = b0; b < f.nbin; ++b) kg[c] += f.kg[q][c][b];
-      return kg;
-    };
     nlohmann::json psd = nlohmann::json::object();
     psd["feed"] = stream_size_distribution(f.class_d, lower, upper, feed_kg);
-    for (const auto& who : cols)
-      psd[who] = stream_size_distribution(f.class_d, lower, upper, stream_kg(who));
+    for (std::size_t w = 0; w < cols.size(); ++w)
+      psd[cols[w]] = stream_size_distribution(f.class_d, lower, upper, window_kg[w]);
     j["size_distributions"] = psd;
   }
   write_file_atomic(dir / "kpis.json", j.dump(2) + "\n");
