@@ -357,12 +357,18 @@ void run_steps(const Case& c, const RunOptions& opt, State& s, RunCounters& rc, 
   // its tables and balance agree.
   std::string last_checkpoint = r.resumed_checkpoint;  // file name, for run.json
   double checkpoint_time = r.resumed_from;             // s, its time
+  // The tables are written once per step: a checkpoint on a bin's step (or at the end) rewrites
+  // only run.json, to name it.
+  std::int64_t tables_step = -1;
   auto write_tables = [&](const char* status) {
     finish_step(m, s);
-    if (!m.factories.empty()) write_file_atomic(out / "classes.csv", classes_csv(m, s));
-    if (!m.sinks.empty()) {
-      write_file_atomic(out / m.output.streams_csv, streams_csv(m, s));
-      write_file_atomic(out / "collected.csv", collected_csv(m, s));
+    if (tables_step != s.step) {
+      tables_step = s.step;
+      if (!m.factories.empty()) write_file_atomic(out / "classes.csv", classes_csv(m, s));
+      if (!m.sinks.empty()) {
+        write_file_atomic(out / m.output.streams_csv, streams_csv(m, s));
+        write_file_atomic(out / "collected.csv", collected_csv(m, s));
+      }
     }
     nlohmann::json j = run_json(c, s, r, threads, status);
     if (!last_checkpoint.empty()) {
