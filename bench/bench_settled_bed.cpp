@@ -1,19 +1,22 @@
 // SPDX-License-Identifier: Apache-2.0
-// bench_settled_bed: cost of one step of a settled bed of green pellets (SPEC §2-§4).
+// bench_settled_bed: cost of one step of a settled bed of green pellets, with the calibrated
+// materials and the plant feed of B. Barbabela e Silva, "Modelling and optimization of green
+// pellets classification on roller screens using the discrete element method", MSc dissertation,
+// COPPE/UFRJ, 2017.
 //
 // For each N: a steel box is filled with N pellets drawn from the plant feed curve (5.9-20 mm,
-// mass-weighted, SPEC §4) on a loose jittered cubic lattice (no overlaps), the bed settles under
-// gravity once (JKR + constant-torque rolling friction, SPEC §2 values; a wider neighbour skin
+// mass-weighted) on a loose jittered cubic lattice (no overlaps), the bed settles under gravity
+// once (JKR + constant-torque rolling friction, the calibrated values; a wider neighbour skin
 // while it falls), and the settled State is kept. Each thread count then times R repetitions of
 // M steps, each from a copy of the settled bed after W warm-up steps, interleaved with the other
 // thread counts; the fastest repetition is reported. Results: particle-steps per second,
 // microseconds per particle-step (and its ratio to the smallest N), the per-phase split of
 // step(), process CPU time over wall time (near the thread count when the run had its cores) and
 // a checksum of the final positions that must be the same for every thread count and repetition
-// (SPEC §7). With --interleave every bed is built first and the N are timed in turn within each
-// of R rounds, so that a shared machine's slow minutes fall on every N alike; the cost against the
-// smallest N is then also given as the median over rounds of the ratio within a round. See
-// bench/RESULTS.md.
+// (a project goal). With --interleave every bed is built first and the N are timed in turn within
+// each of R rounds, so that a shared machine's slow minutes fall on every N alike; the cost
+// against the smallest N is then also given as the median over rounds of the ratio within a
+// round. See bench/RESULTS.md.
 //
 // Usage: bench_settled_bed [--n N[,N...]]... [--threads T[,T...]] [--steps M] [--reps R]
 //        [--warmup W] [--json FILE] [--settle-time S] [--settle-vrms V] [--layers L]
@@ -68,7 +71,7 @@ struct Options {
   // settled it), so that a build's cost can be compared on the same physics as an older one's.
   std::string jkr_law = "default";
   std::uint64_t seed = 20240601;
-  std::string psd_file;  // empty: SPEC §4 table
+  std::string psd_file;  // empty: the built-in plant curve
   std::string json_file;
   std::string bed_cache;      // empty: settle every time
   bool interleave = false;    // every bed built first, then the N taken in turn within each round
@@ -138,7 +141,7 @@ Options parse_args(int argc, char** argv) {
           "  --jkr-law L        default, or contact_radius: JKR rolling on the repulsive part and\n"
           "                     stiffnesses from the contact radius (the law before the rigs)\n"
           "  --seed K           size and jitter seed\n"
-          "  --psd FILE         size curve CSV (default: SPEC §4 plant curve)\n"
+          "  --psd FILE         size curve CSV (default: the built-in plant curve)\n"
           "  --json FILE        also write the results as JSON\n"
           "  --bed-cache DIR    keep each settled bed in DIR and start from it next time\n"
           "                     (particles only: contact memory re-forms in the warm-up)\n"
@@ -213,7 +216,7 @@ Options parse_args(int argc, char** argv) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Scene: SPEC §2 materials and pairs, steel box, pellets on a lattice.
+// Scene: the calibrated materials and pairs (data/materials.toml), steel box, pellets on a lattice.
 
 constexpr std::uint16_t k_pellet = 0, k_steel = 1;
 constexpr double k_d_min_mm = 5.9, k_d_max_mm = 20.0;
@@ -256,8 +259,8 @@ pdem::Model make_model(const Box& box, double lattice_height, double skin_factor
   const std::size_t nm = m.nmat();
   m.pairs.assign(nm * nm, pdem::PairParams{});
   m.pair_defined.assign(nm * nm, 0);
-  set_pair(m, k_pellet, k_pellet, 0.05, 0.30, 0.10, 1.5);  // SPEC §2
-  set_pair(m, k_pellet, k_steel, 0.08, 0.35, 0.25, 0.5);   // SPEC §2
+  set_pair(m, k_pellet, k_pellet, 0.05, 0.30, 0.10, 1.5);  // data/materials.toml
+  set_pair(m, k_pellet, k_steel, 0.08, 0.35, 0.25, 0.5);   // data/materials.toml
   pdem::mix_pair(m.materials[k_steel], m.materials[k_steel], m.pairs[k_steel * nm + k_steel]);
   m.normal = pdem::NormalModel::jkr;
   m.rolling = pdem::RollingModel::constant_torque;
@@ -729,7 +732,7 @@ int main(int argc, char** argv) {
   const pdem::SizeDistribution psd(curve, k_d_min_mm, k_d_max_mm);
   const int max_threads = *std::max_element(o.threads.begin(), o.threads.end());
 
-  std::printf("bench_settled_bed: green pellets (SPEC §2), plant curve %.1f-%.1f mm by mass\n",
+  std::printf("bench_settled_bed: calibrated green pellets, plant curve %.1f-%.1f mm by mass\n",
               k_d_min_mm, k_d_max_mm);
   std::printf(
       "JKR + constant-torque rolling; best of %d x %ld timed steps after %ld warm-up; "

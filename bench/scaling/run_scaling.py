@@ -82,8 +82,9 @@ def bed_scan(args, work):
                      f"{r['median_ratio_to_smallest_n']:.2f} | " if inter else "") +
                     f"{r.get('bytes_per_particle', 0):.0f} | {r['pairs_per_particle']:.2f} | "
                     f"{r['cpu_s'] / r['wall_s']:.2f} |")
-    # The goal's reading (issue 5: cost per step linear in N within 20 %): each thread count's
-    # costliest N against its smallest, from the median over rounds where there are rounds.
+    # The goal's reading (the project's scaling goal: cost per step linear in N within 20 %):
+    # each thread count's costliest N against its smallest, from the median over rounds where
+    # there are rounds.
     def ratio(r):
         if inter:
             return r["median_ratio_to_smallest_n"]

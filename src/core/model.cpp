@@ -9,7 +9,8 @@
 namespace pdem {
 
 void mix_pair(const Material& a, const Material& b, PairParams& p) {
-  // SPEC §3: 1/E* = (1-v1^2)/E1 + (1-v2^2)/E2, 1/G* = 2(2-v1)(1+v1)/E1 + 2(2-v2)(1+v2)/E2.
+  // Hertz theory (Johnson 1985, Contact Mechanics) and EDEM's Hertz-Mindlin (no slip):
+  // 1/E* = (1-v1^2)/E1 + (1-v2^2)/E2, 1/G* = 2(2-v1)(1+v1)/E1 + 2(2-v2)(1+v2)/E2.
   p.e_star = 1.0 / ((1.0 - a.poisson * a.poisson) / a.youngs_modulus +
                     (1.0 - b.poisson * b.poisson) / b.youngs_modulus);
   p.g_star = 1.0 / (2.0 * (2.0 - a.poisson) * (1.0 + a.poisson) / a.youngs_modulus +

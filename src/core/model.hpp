@@ -117,7 +117,8 @@ struct Model {
 // Mix the pair table from the materials (E*, G*, beta); interaction values must already be set.
 void mix_pair(const Material& a, const Material& b, PairParams& p);
 
-// Rayleigh time of a particle: T_R = pi R sqrt(rho/G) / (0.1631 nu + 0.8766) (EDEM, SPEC §3).
+// Rayleigh time of a particle: T_R = pi R sqrt(rho/G) / (0.1631 nu + 0.8766) (EDEM Theory
+// Reference Guide; Li et al. 2005).
 double rayleigh_time(const Material& m, double radius);
 
 // Largest gap (m, >= 0) at which an attached JKR contact still pulls, over the pairs and radii.

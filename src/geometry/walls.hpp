@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 // Wall shapes and their narrow phases. Each answers the same question for a particle centre x:
 // where is the nearest surface point, which way does the surface face, how fast does it move there.
-// The contact law sees only that (DESIGN.md: geometry -> parameters -> law).
+// The contact law sees only that: geometry -> parameters -> law (see ARCHITECTURE.md, "Contact
+// physics").
 #pragma once
 
 #include <cmath>

@@ -698,7 +698,7 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
             path, 0, "material." + m.materials[a].name + ".yield_strength",
             "the hysteretic spring needs a yield_strength > 0 for every material in use");
 
-  // Time step from the Rayleigh time of the smallest particle (SPEC §3).
+  // Time step from the Rayleigh time of the smallest particle (EDEM Theory Reference Guide).
   double tr = 0.0, rmin = 0.0, rmax = 0.0;
   std::vector<double> rmin_of(nm, 0.0);  // smallest particle of each material
   auto consider = [&](std::uint16_t mat, double radius) {

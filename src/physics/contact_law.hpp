@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // The contact law: normal model, damping, Mindlin tangential spring with Coulomb limit and rolling
-// resistance composed at compile time (EDEM conventions, SPEC §3; equations cited inline).
+// resistance composed at compile time (EDEM conventions: Hertz-Mindlin (no slip) of the EDEM
+// Theory Reference Guide, Mindlin & Deresiewicz 1953, Tsuji et al. 1992; equations cited inline).
 #pragma once
 
 #include <cmath>
@@ -148,7 +149,7 @@ PDEM_HD inline ContactResult contact_law(const ContactGeometry& g, const PairPar
 
   // Normal dashpot, EDEM/Tsuji: F_d = -2 sqrt(5/6) beta sqrt(S_n m*) v_n, S_n = 2E* a.
   // Not clamped: the damped force may pull while the bodies overlap, which is what makes the
-  // rebound restitution equal e at every speed (SPEC §3).
+  // rebound restitution equal e at every speed (Tsuji et al. 1992; EDEM Theory Reference Guide).
   double fn = np.force;
   // sqrt(S_n m*), S_n = 2 E* a: both dashpots scale with it (S_t / S_n is a constant of the pair).
   const double root_sn_m = Coef::sqrt(2.0 * p.e_star * np.radius * g.m_eff);

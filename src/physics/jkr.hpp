@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// JKR cohesion as EDEM writes it (SPEC §3): force and overlap as functions of the contact radius a.
+// JKR cohesion as EDEM writes it (Hertz-Mindlin with JKR, EDEM Theory Reference Guide; Johnson,
+// Kendall & Roberts 1971): force and overlap as functions of the contact radius a.
 //
 // F(a) = -4 sqrt(pi g E) a^{3/2} + 4 E a^3 / (3 R),   delta(a) = a^2 / R - sqrt(4 pi g a / E)
 // with g the surface energy per surface (work of adhesion 2g), E = E*, R = R*.

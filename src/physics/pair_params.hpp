@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// Contact parameters of one material pair, mixed once when the Model is built (SPEC §3).
+// Contact parameters of one material pair, mixed once when the Model is built (effective moduli
+// and radii of Hertz theory, Johnson 1985, Contact Mechanics; EDEM's Hertz-Mindlin conventions).
 #pragma once
 
 #include <cstdint>

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// Where the contact law may round to single precision (issue 5: "float where precision allows").
+// Where the contact law may round to single precision (the aim: float wherever precision allows).
 //
 // The law's geometry (distance, overlap, normal, R*), its state (shear spring and its rotation,
 // JKR's root and its Halley steps) and the forces it returns stay in double. The square roots and

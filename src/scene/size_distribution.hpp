@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: Apache-2.0
-// Particle size distribution from a cumulative-passing sieve curve (SPEC §4): the curve is
-// interpolated monotonically in log d (PCHIP, Fritsch-Carlson), cut to [min_d, max_d] and
-// renormalised, and diameters are drawn by inverse CDF. Deterministic for a given seed on every
-// platform: the uniform variate is our own mapping of std::mt19937_64's 64-bit output (the engine
-// is fully specified by the standard; std::uniform_real_distribution is not).
+// Particle size distribution from a cumulative-passing sieve curve (such as the plant feed of
+// Barbabela e Silva 2017, data/feed_psd_plant.csv): the curve is interpolated monotonically in
+// log d (PCHIP, Fritsch-Carlson), cut to [min_d, max_d] and renormalised, and diameters are drawn
+// by inverse CDF. Deterministic for a given seed on every platform: the uniform variate is our own
+// mapping of std::mt19937_64's 64-bit output (the engine is fully specified by the standard;
+// std::uniform_real_distribution is not).
 //
 // Sieve curves are mass fractions. Two ways of drawing follow from that:
 //  - sample():        d distributed like the curve itself (the count of drawn particles follows

@@ -23,8 +23,9 @@ RunFolder read_run_folder(const std::filesystem::path& dir);
 // and the keys that exist when the key is not there.
 std::optional<double> response_value(const RunFolder& f, const std::string& key);
 
-// The screen indices of kpis.json's "screen" block in the order SPEC §5 lists them, then any other
-// numeric key of the block (per-chute flows), as response keys.
+// The screen indices of kpis.json's "screen" block in the order the source study lists them
+// (Barbabela e Silva 2017), then any other numeric key of the block (per-chute flows), as response
+// keys.
 std::vector<std::string> screen_index_keys(const RunFolder& f);
 
 // Numeric scalars of run.json worth comparing for a case without a screen, as "run:..." keys.

@@ -53,7 +53,8 @@ TEST(compareCli, FoldersSideBySideWithDifferencesToTheFirst) {
             0)
       << read(dir / "log.txt");
   const std::string log = read(dir / "log.txt");
-  // Rows in SPEC §5 order; GSE +0.05 is beyond sqrt(0.01^2 + 0.01^2), the loss +0.5 is not.
+  // Rows in the order Barbabela e Silva (2017) lists the indices; GSE +0.05 is beyond
+  // sqrt(0.01^2 + 0.01^2), the loss +0.5 is not.
   EXPECT_LT(log.find("feed_tph"), log.find("total_loss_tph")) << log;
   EXPECT_LT(log.find("total_loss_tph"), log.find("global_screening_efficiency")) << log;
   EXPECT_NE(log.find("Differences to base"), std::string::npos) << log;

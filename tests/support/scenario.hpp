@@ -18,14 +18,15 @@ inline constexpr double k_pi = 3.14159265358979323846;
 // A material from E, nu and rho, with G = E / (2 (1 + nu)) filled in.
 Material make_material(const std::string& name, double youngs, double poisson, double density,
                        double yield_strength = 0.0);
-// A material from G instead of E (SPEC §2 gives the pellet's shear modulus).
+// A material from G instead of E (the calibrated set, data/materials.toml, gives the pellet's
+// shear modulus).
 Material material_from_shear(const std::string& name, double shear, double poisson, double density);
 // A plane that does not deform: E = 1e20 Pa, so against a particle of modulus E the mixed
 // E* = E / (1 - nu^2) and G* = E / (2 (2 - nu)(1 + nu)) to better than 1e-8 (Chung & Ooi 2011,
 // rigid plane). The yield strength is huge too, so min(Y1, Y2) is the particle's.
 Material rigid_material(double poisson = 0.25);
 
-// SPEC §2 materials.
+// The calibrated materials of data/materials.toml (Barbabela e Silva 2017).
 Material pellet_material();
 Material steel_material();
 

@@ -15,8 +15,8 @@
 namespace pdem::test {
 namespace {
 
-// Green pellet on pellet (../shared/data/materials.toml): E = 4.5 MPa, nu 0.25, e 0.05,
-// mu 0.30, mu_r 0.10, gamma 1.5 J/m^2.
+// Green pellet on pellet (data/materials.toml, Barbabela e Silva 2017): E = 4.5 MPa, nu 0.25,
+// e 0.05, mu 0.30, mu_r 0.10, gamma 1.5 J/m^2.
 PairParams pellet_pair(double gamma) {
   Material pel;
   pel.poisson = 0.25;

@@ -13,7 +13,7 @@
 namespace pdem {
 namespace {
 
-// SPEC §4, plant feed curve (also shared/data/feed_psd_plant.csv).
+// The plant feed curve of Barbabela e Silva (2017) (also data/feed_psd_plant.csv).
 std::vector<PassingPoint> plant_curve() {
   return {{5.0, 0.6},   {6.3, 1.0},   {8.0, 2.2},   {10.0, 9.2},
           {12.5, 38.8}, {16.0, 87.4}, {20.0, 100.0}};
@@ -185,7 +185,7 @@ TEST(SizeDistribution, RejectsBadCurves) {
   EXPECT_THROW(SizeDistribution(plant_curve(), 12.0, 10.0), std::invalid_argument);
   EXPECT_THROW(SizeDistribution(PP{{5.0, 10.0}, {6.0, 10.0}, {7.0, 100.0}}, 5.0, 6.0),
                std::invalid_argument);  // no mass in the cut
-  // Descending input (the SPEC's table order) is accepted and sorted.
+  // Descending input (the source study's table order) is accepted and sorted.
   PP desc = plant_curve();
   std::reverse(desc.begin(), desc.end());
   const SizeDistribution sd(desc, 5.9, 20.0);
@@ -194,7 +194,7 @@ TEST(SizeDistribution, RejectsBadCurves) {
 }
 
 TEST(SizeDistributionCsv, ReadsThePlantCurve) {
-  // The repo ships the plant curve in data/ (a copy of shared/data), so this test always runs.
+  // The repo ships the plant curve in data/, so this test always runs.
   const auto file = std::filesystem::path(PDEM_SOURCE_DIR) / "data/feed_psd_plant.csv";
   ASSERT_TRUE(std::filesystem::exists(file)) << file;
   const auto pts = read_passing_curve_csv(file);

@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 // Chung & Ooi (2011) benchmark tests of single-contact DEM force laws (Granular Matter 13:643-656,
-// doi 10.1007/s10035-011-0277-0), with the set-ups and analytic values of
-// shared/references/contact-physics.md §5. What each test checks and why its tolerance is what it
-// is: tests/validation/chung_ooi_2011/README.md.
+// doi 10.1007/s10035-011-0277-0), with the set-ups and analytic values of the paper's tables and
+// figures. What each test checks and why its tolerance is what it is:
+// tests/validation/chung_ooi_2011/README.md.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -43,7 +43,7 @@ void check_hertz(const ImpactResult& r, const HertzImpact& h, const std::string&
 }
 
 TEST(chung_ooi_2011, test1_normal_impact_two_spheres) {
-  // Reference values of contact-physics.md §5.1 (Hertz): delta_max, F_max, t_c.
+  // Reference values of Chung & Ooi (2011) (Hertz): delta_max, F_max, t_c.
   struct Row {
     NormalCase c;
     double delta_max, force_max, duration;
@@ -92,7 +92,7 @@ TEST(chung_ooi_2011, test2_normal_impact_sphere_rigid_plane) {
     const Material m = make_material(c.mat.name, c.mat.youngs, c.mat.poisson, c.mat.density);
     Model model = make_model({m, rigid_material(c.mat.poisson)}, Interaction{});
     add_plane(model, {0, 0, 0}, {0, 0, 1}, 1);
-    // Rigid plane: E* = E / (1 - nu^2) (contact-physics.md §0).
+    // Rigid plane: E* = E / (1 - nu^2) (Hertz theory, Johnson 1985).
     const double e_star = m.youngs_modulus / (1.0 - m.poisson * m.poisson);
     EXPECT_NEAR(model.pair(0, 1).e_star / e_star, 1.0, 1e-8);
     const double mass = sphere_mass(c.radius, m.density);
@@ -163,9 +163,9 @@ double interpolate(const std::vector<std::pair<double, double>>& curve, double x
 
 TEST(chung_ooi_2011, test3_restitution_sphere_plane) {
   // e_out = e_in: the EDEM dashpot with beta(e) and no clamping of the damped force gives the
-  // restitution exactly in the continuum limit (SPEC §3); 1 % leaves room for the dt = t_c/500
-  // integration only. e_in = 0 is not in the engine's range (beta(0) = -1 is a critically damped
-  // contact that never returns), so the smallest value is 0.1.
+  // restitution exactly in the continuum limit (EDEM Theory Reference Guide; Tsuji et al. 1992);
+  // 1 % leaves room for the dt = t_c/500 integration only. e_in = 0 is not in the engine's range
+  // (beta(0) = -1 is a critically damped contact that never returns), so the smallest value is 0.1.
   const PlaneImpactSetup setups[] = {
       {{"aluminium oxide", 380e9, 0.23, 4000.0}, 2.5e-3, 1.0, 0.0},
       {{"cast iron", 100e9, 0.25, 7000.0}, 2.5e-3, 1.0, 0.0},
@@ -184,9 +184,9 @@ TEST(chung_ooi_2011, test3_restitution_sphere_plane) {
 
 TEST(chung_ooi_2011, test4_oblique_impact) {
   // |V| = 3.9 m/s at angle theta from the normal, omega_0 = 0, e = 0.98, mu = 0.092.
-  // Chung & Ooi's DEM curves (contact-physics.md §5.3): tangential COR, rebound spin (rad/s),
-  // rebound angle of the contact point (deg), against theta (deg). The aluminium alloy's own
-  // points are digitised up to 20 deg; beyond 25 deg its curves coincide with the oxide's.
+  // Chung & Ooi's DEM curves (digitised from the paper's figures): tangential COR, rebound spin
+  // (rad/s), rebound angle of the contact point (deg), against theta (deg). The aluminium alloy's
+  // own points are digitised up to 20 deg; beyond 25 deg its curves coincide with the oxide's.
   using Curve = std::vector<std::pair<double, double>>;
   const Curve oxide_et = {{5.2, 0.948},  {10.2, 0.687}, {15.0, 0.624}, {20.1, 0.616}, {25.0, 0.634},
                           {30.1, 0.684}, {35.0, 0.737}, {40.0, 0.781}, {50, 0.845},   {60, 0.893}};

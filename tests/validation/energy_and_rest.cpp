@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // Energy conservation of elastic collisions, the Hertz rest overlap under gravity, and the
-// Walton-Braun hysteretic spring's restitution (SPEC §3).
+// Walton-Braun hysteretic spring's restitution (Walton & Braun 1986).
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
-// Hertz-Mindlin with JKR cohesion (SPEC §3) against its closed forms
-// (shared/references/contact-physics.md §2 and §6, gamma the energy per surface):
+// Hertz-Mindlin with JKR cohesion (as EDEM documents it) against its closed forms (Johnson,
+// Kendall & Roberts 1971, Proc. R. Soc. Lond. A 324, 301-313; EDEM's JKR documentation; gamma the
+// energy per surface):
 // zero-load contact radius a_0 = (9 pi gamma R*^2 / E*)^{1/3}, force -8/3 pi gamma R* when the
 // surfaces touch, largest pull 3 pi gamma R* in a slow displacement-controlled separation, and the
 // break at delta_c (pdem::jkr::break_overlap), plus the a(delta) solver itself.
@@ -21,8 +22,9 @@ namespace {
 
 constexpr double k_radius = 6e-3;
 
-// The JKR pairs of SPEC §2: pellet-pellet (1.5 J/m^2, and 2.7 for wet feed) and pellet-steel
-// (0.5 J/m^2, a wall contact with R* = R).
+// The JKR pairs of the calibrated set in data/materials.toml (Barbabela e Silva 2017):
+// pellet-pellet (1.5 J/m^2, and 2.7 for wet feed) and pellet-steel (0.5 J/m^2, a wall contact
+// with R* = R).
 struct JkrCase {
   const char* name;
   double gamma;
@@ -100,7 +102,7 @@ Separation separate(const Model& model, State& s, bool wall) {
 }
 
 TEST(jkr, contact_radius_round_trip) {
-  // a -> delta(a) -> a(delta) on the stable branch, and delta -> a -> delta(a), for the SPEC
+  // a -> delta(a) -> a(delta) on the stable branch, and delta -> a -> delta(a), for the calibrated
   // pairs and two extreme ones; relative 1e-9 in a, 1e-9 u in delta. The stable branch starts at
   // a_min = (pi gamma R^2 / (4 E))^{1/3} (d delta/d a = 0, delta_min = -2.5538 u), where the
   // inversion is ill-conditioned; the break at delta_c = -2.5449 u keeps a >= 1.083 a_min.

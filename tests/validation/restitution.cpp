@@ -1,12 +1,14 @@
 // SPDX-License-Identifier: Apache-2.0
-// Rebound restitution of green-pellet impacts (SPEC §2 pellet: G = 1.8 MPa, nu = 0.25,
-// rho = 3150 kg/m^3, R = 6 mm) against the pair's e, at impact speeds 0.1-5 m/s.
+// Rebound restitution of green-pellet impacts (the calibrated pellet of data/materials.toml,
+// Barbabela e Silva 2017: G = 1.8 MPa, nu = 0.25, rho = 3150 kg/m^3, R = 6 mm) against the pair's
+// e, at impact speeds 0.1-5 m/s.
 //
-// SPEC §3: with the EDEM dashpot (beta(e), coefficient ~ delta^{1/4}) and the damped force not
-// clamped while the bodies overlap, the damped Hertz impact is self-similar, so the rebound
-// restitution is e at every speed (clamping would give 0.21 for e = 0.05). The tolerance, 3 %, has
-// to cover the time integration only. That error is first order in dt for strong damping (the
-// dashpot sees the half-step velocity): at dt = t_c/N, e = 0.05 comes back as
+// With the EDEM dashpot (EDEM Theory Reference Guide, after Tsuji et al. 1992: beta(e),
+// coefficient ~ delta^{1/4}) and the damped force not clamped while the bodies overlap, the
+// damped Hertz impact is self-similar, so the rebound restitution is e at every speed (clamping
+// would give 0.21 for e = 0.05). The tolerance, 3 %, has to cover the time integration only. That
+// error is first order in dt for strong damping (the dashpot sees the half-step velocity): at
+// dt = t_c/N, e = 0.05 comes back as
 // 0.0326 (N = 10), 0.0423 (20), 0.0464 (50), 0.0481 (100), 0.0491 (200), 0.0496 (500); e = 0.08
 // as 0.0637, 0.0716, 0.0763, 0.0784, 0.0790, 0.0796; e = 0.3 and 0.9 are within 1.5 % from N = 10.
 // Those figures were for dashpots fed the half-step velocity; they now see the velocity predicted
@@ -35,7 +37,7 @@ double rebound(Partner partner, double e, double v, double n) {
   Interaction in;
   in.restitution = e;
   in.mu_s = 0.3;  // normal impacts: friction plays no part
-  // Material 0 pellet, 1 steel (SPEC §2).
+  // Material 0 pellet, 1 steel (the calibrated set).
   Model model = make_model({pellet_material(), steel_material()}, in);
   model.skin = 0.1 * k_radius;
   const double mass = sphere_mass(k_radius, model.materials[0].density);
@@ -56,7 +58,7 @@ double rebound(Partner partner, double e, double v, double n) {
       bodies = {{0, k_radius, {0, 0, k_radius + gap}, {0, 0, -v}, {}, false}};
       break;
     case Partner::fixed_pellet:
-      // A kinematic pellet (a fixed layer, as in the drop test of SPEC §6) does not yield: the
+      // A kinematic pellet (a fixed layer, as in the source study's drop test) does not yield: the
       // free pellet must rebound with e, i.e. the contact's m* is its own mass, as for a wall.
       bodies = {{0, k_radius, {0, 0, 2.0 * k_radius + gap}, {0, 0, -v}, {}, false},
                 {0, k_radius, {0, 0, 0}, {}, {}, true}};
@@ -94,7 +96,7 @@ TEST(restitution, pellet_on_fixed_pellet) {
 
 // A coarser step, t_c/50: the dashpots see the velocity predicted at the force's time, so the
 // error stays second order (measured: +1.7 % at e = 0.05, +1.0 % at 0.08, +0.8 % at 0.3,
-// +0.05 % at 0.9). At SPEC's default dt = T_R/4 (t_c/15 for a pellet on steel at 1 m/s) the
+// +0.05 % at 0.9). At the default dt = T_R/4 (t_c/15 for a pellet on steel at 1 m/s) the
 // same scheme gives +5.0 %, +5.8 %, +3.2 %, -0.06 % (docs/physics.md).
 TEST(restitution, pellet_impacts_at_tc_over_50) {
   check_all(Partner::steel_plane, "pellet-steel plane", 50.0);

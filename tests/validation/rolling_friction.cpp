@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
-// Rolling resistance (SPEC §3): EDEM's constant torque, the relative-velocity-dependent variant
-// and the elastic-plastic spring-dashpot (EPSD), on a sphere rolling on a plane.
+// Rolling resistance (EDEM's rolling-friction models; Ai et al. 2011): EDEM's constant torque, the
+// relative-velocity-dependent variant and the elastic-plastic spring-dashpot (EPSD), on a sphere
+// rolling on a plane.
 //
 // Closed form for a solid sphere rolling without slip under a resisting torque mu_r F_n L:
 // m a = F_t, I alpha = -F_t R_c - mu_r F_n L, a = alpha R_c (R_c the contact lever), so

@@ -29,7 +29,8 @@ CylinderWall roll(const Vec3& center, double radius, double length, double omega
   return w;
 }
 
-// Pellet and steel (SPEC §2), Hertz-Mindlin with friction, gravity -z.
+// Pellet and steel (data/materials.toml, Barbabela e Silva 2017), Hertz-Mindlin with friction,
+// gravity -z.
 Model pellet_on_steel(double mu_s = 0.35, double mu_r = 0.0) {
   Model m = make_model({pellet_material(), steel_material()},
                        Interaction{0.05, mu_s, mu_r, 0.0, 0.0, 0.0, 1.0});
@@ -230,7 +231,7 @@ box_max = [0.2, 0.2, -0.3]
   for (std::size_t k = 0; k < classes.size(); ++k)
     worst = std::max(worst, std::fabs(fs.class_kg[k] - classes[k].mass_fraction * fs.inserted_kg));
   EXPECT_LT(worst, 0.005 * fs.inserted_kg) << "worst class deviation " << worst << " kg";
-  // The curve itself: 87.4 % passes 16 mm, 38.8 % passes 12.5 mm (SPEC §4), cut to 5.9-20 mm.
+  // The curve itself (plant feed): 87.4 % passes 16 mm, 38.8 % passes 12.5 mm, cut to 5.9-20 mm.
   double below16 = 0.0, below125 = 0.0;
   for (std::size_t k = 0; k < classes.size(); ++k) {
     if (classes[k].upper <= 0.016 + 1e-9) below16 += fs.class_kg[k];

@@ -46,7 +46,7 @@ std::string fill(std::string text, const std::vector<std::pair<std::string, std:
   return text;
 }
 
-// The materials of SPEC §2 as case-file blocks.
+// The calibrated materials of data/materials.toml (Barbabela e Silva 2017) as case-file blocks.
 const std::string k_pellet_and_steel = R"(
 [[material]]
 name = "pellet"
@@ -98,8 +98,8 @@ double stop_x() {
   return (k_roll_radius + k_pellet_radius) * std::sin(k_stop_angle);
 }
 
-// Pellet on steel (SPEC §2), Hertz-Mindlin, mu = 0.6 (as the roll test in scenes.cpp), gravity
-// -z, a frictionless steel stop at x = stop_x() + r over the roll, no roll yet.
+// Pellet on steel (calibrated set), Hertz-Mindlin, mu = 0.6 (as the roll test in scenes.cpp),
+// gravity -z, a frictionless steel stop at x = stop_x() + r over the roll, no roll yet.
 Model roll_rig() {
   Model m = make_model({pellet_material(), steel_material()},
                        Interaction{0.05, 0.6, 0.0, 0.0, 0.0, 0.0, 1.0});
