@@ -14,6 +14,7 @@
 #include "analysis/steady_state.hpp"
 #include "io/atomic_file.hpp"
 #include "io/csv_table.hpp"
+#include "machines/screen_info.hpp"
 
 namespace pdem {
 namespace {
@@ -45,7 +46,8 @@ double sum(const Flows& f, const std::string& who, int cat, std::size_t b0, std:
   return s;
 }
 
-// The indices of SPEC §5 over bins [b0, b1), per screen (t/h and fractions).
+// The screening indices as Barbabela e Silva (2017) defines them, over bins [b0, b1), per screen
+// (t/h and fractions).
 std::map<std::string, double> indices(const Flows& f, std::size_t b0, std::size_t b1, double scale,
                                       double feed_tph, const std::array<double, 3>& feed_frac) {
   const double hours = static_cast<double>(b1 - b0) * f.bin / 3600.0;
@@ -164,6 +166,57 @@ nlohmann::json stream_size_distribution(const std::vector<double>& d,
       j[k] = nullptr;
   }
   return j;
+}
+
+nlohmann::json plant_comparison(const nlohmann::json& plant, const nlohmann::json& kpis) {
+  const double inf = std::numeric_limits<double>::infinity();
+  auto number = [](const nlohmann::json& o, const char* key) {
+    return o.contains(key) && o[key].is_number() ? o[key].get<double>()
+                                                 : std::numeric_limits<double>::quiet_NaN();
+  };
+  nlohmann::json figs = nlohmann::json::array();
+  for (const auto& pf : plant.value("figures", nlohmann::json::array())) {
+    const std::string key = pf.value("key", std::string());
+    // An index of the "screen" block, or <stream>_<figure> of "size_distributions".
+    double sim = std::numeric_limits<double>::quiet_NaN(), ci = 0.0;
+    bool has_ci = false;
+    if (kpis["screen"].contains(key)) {
+      sim = number(kpis["screen"], key.c_str());
+      ci = number(kpis["screen_ci95"], key.c_str());
+      has_ci = std::isfinite(ci);
+    } else {
+      for (const char* fig : k_stream_size_figures) {
+        const std::string suffix = std::string("_") + fig;
+        if (key.size() <= suffix.size() || !key.ends_with(suffix)) continue;
+        const std::string stream = key.substr(0, key.size() - suffix.size());
+        if (kpis.contains("size_distributions") && kpis["size_distributions"].contains(stream))
+          sim = number(kpis["size_distributions"][stream], fig);
+      }
+    }
+    const double value = number(pf, "value");
+    double low = number(pf, "low"), high = number(pf, "high");
+    if (!std::isfinite(low) && !std::isfinite(high)) {
+      low = high = value;  // a figure without a band
+    } else {
+      if (!std::isfinite(low)) low = -inf;
+      if (!std::isfinite(high)) high = inf;
+    }
+    const double h = has_ci ? ci : 0.0;
+    std::string verdict = "undefined";
+    if (std::isfinite(sim)) verdict = sim < low ? "below" : sim > high ? "above" : "within";
+    figs.push_back({{"key", key},
+                    {"plant_value", pf["value"]},
+                    {"plant_low", pf["low"]},
+                    {"plant_high", pf["high"]},
+                    {"note", pf.value("note", std::string())},
+                    {"simulated", finite_or_null(sim)},
+                    {"simulated_ci95", has_ci ? nlohmann::json(ci) : nlohmann::json(nullptr)},
+                    {"verdict", verdict},
+                    {"interval_reaches_plant",
+                     std::isfinite(sim) ? nlohmann::json(sim + h >= low && sim - h <= high)
+                                        : nlohmann::json(nullptr)}});
+  }
+  return {{"source", plant.value("source", std::string())}, {"figures", figs}};
 }
 
 nlohmann::json screen_kpis(const std::filesystem::path& dir, std::string* warning) {
@@ -383,6 +436,7 @@ nlohmann::json screen_kpis(const std::filesystem::path& dir, std::string* warnin
       psd[cols[w]] = stream_size_distribution(f.class_d, lower, upper, window_kg[w]);
     j["size_distributions"] = psd;
   }
+  if (sc.contains("plant")) j["plant_comparison"] = plant_comparison(sc["plant"], j);
   write_file_atomic(dir / "kpis.json", j.dump(2) + "\n");
   if (warning && !j["window"]["steady"].get<bool>())
     *warning += std::string(warning->empty() ? "" : "; ") +

@@ -15,6 +15,14 @@ namespace pdem {
 // "window": {"steady": false, ...} and a message in `warning`.
 nlohmann::json screen_kpis(const std::filesystem::path& run_dir, std::string* warning = nullptr);
 
+// The plant's figures (run.json's screen.plant: source and figures {key, value, low, high, note})
+// beside the simulated ones of `kpis` (kpis.json's content): per figure the simulated value and
+// its 95 % half-width, "verdict" ("within" the plant's band, "above", "below", or "undefined"
+// when the run has no value) and "interval_reaches_plant" (the 95 % interval meets the band). A
+// figure with a value and no band is a band of that one value; one bound alone is open on the
+// other side.
+nlohmann::json plant_comparison(const nlohmann::json& plant, const nlohmann::json& kpis);
+
 // d at which an increasing partition curve crosses `level`, by linear interpolation in log d
 // between the first pair of points that brackets it; NaN when it never does.
 double cut_size(const std::vector<double>& d, const std::vector<double>& curve, double level);

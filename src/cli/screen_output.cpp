@@ -80,6 +80,31 @@ int report_screen_kpis(const std::filesystem::path& dir) {
                  pct(q["share_9_5_12_5mm"]));
     }
   }
+  if (k.contains("plant_comparison")) {  // the case's [screen.plant] figures beside the run's
+    const auto& pc = k["plant_comparison"];
+    const std::string src = pc.value("source", std::string());
+    fmt::print("against the plant{}:\n", src.empty() ? "" : " (" + src + ")");
+    for (const auto& f : pc["figures"]) {
+      const std::string key = f["key"];
+      // Fractions in %, flows and sizes as they are.
+      const bool frac = !(key.ends_with("_tph") || key.ends_with("_mm"));
+      const double u = frac ? 100.0 : 1.0;
+      const char* unit = frac ? "%" : key.ends_with("_mm") ? "mm" : "t/h";
+      auto num = [&](const nlohmann::json& v, int digits = 4) {
+        return v.is_number() ? fmt::format("{:.{}g}", u * v.get<double>(), digits) : std::string();
+      };
+      std::string plant = num(f["plant_value"]);
+      if (!f["plant_low"].is_null() || !f["plant_high"].is_null()) {
+        const std::string lo = num(f["plant_low"]), hi = num(f["plant_high"]);
+        const std::string band = lo.empty() ? "<= " + hi : hi.empty() ? ">= " + lo : lo + "-" + hi;
+        plant += plant.empty() ? band : " (" + band + ")";
+      }
+      std::string sim = f["simulated"].is_null() ? "n/a" : num(f["simulated"]);
+      if (!f["simulated_ci95"].is_null()) sim += " ± " + num(f["simulated_ci95"], 3);
+      fmt::print("  {:<30} {:>15} {:<3}  plant {:<24} {}\n", key, sim, unit, plant + " " + unit,
+                 f["verdict"].get<std::string>());
+    }
+  }
   fmt::print("sector (x{}): on-size {:.4g} t/h, product lost {:.4g} t/h -> {}/kpis.json\n",
              k["sector_factor"].get<double>(), k["sector"]["onsize_tph"].get<double>(),
              k["sector"]["total_loss_tph"].get<double>(), dir.string());

@@ -253,6 +253,17 @@ nlohmann::json run_json(const Case& c, const State& s, const RunSummary& r, int 
                    {"deck_length_m", si.deck_length},
                    {"streams", streams},
                    {"sections", sections}};
+    if (!si.plant.empty()) {
+      auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nullptr; };
+      nlohmann::json figs = nlohmann::json::array();
+      for (const auto& f : si.plant)
+        figs.push_back({{"key", f.key},
+                        {"value", num(f.value)},
+                        {"low", num(f.low)},
+                        {"high", num(f.high)},
+                        {"note", f.note}});
+      j["screen"]["plant"] = {{"source", si.plant_source}, {"figures", figs}};
+    }
   }
   nlohmann::json t = nlohmann::json::object();
   for (int ph = 0; ph < k_phase_count; ++ph) t[k_phase_names[ph]] = s.phase_seconds[ph];

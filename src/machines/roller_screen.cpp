@@ -58,6 +58,76 @@ std::vector<double> read_gaps(TomlReader& s) {
   return gaps;
 }
 
+// [screen.plant]: what the plant measured, for the run's comparison. Every key but `source` names
+// an index of kpis.json's "screen" block or a stream's size figure, and holds a number or a table
+// {value, low, high, spread, note} (spread: a half-width about value).
+void read_plant(TomlReader& r, ScreenInfo& info) {
+  const toml::table* pt = r.table("plant");
+  if (!pt) return;
+  TomlReader p(*pt, r.key_path("plant"), r.file());
+  info.plant_source = p.string("source", "");
+  std::vector<std::string> streams{"feed", "undersize", "onsize", "oversize", "spill"};
+  for (const auto& st : info.streams)
+    if (std::find(streams.begin(), streams.end(), st.sink) == streams.end())
+      streams.push_back(st.sink);
+  auto known = [&](const std::string& key) {
+    for (const char* k : k_screen_index_keys)
+      if (key == k) return true;
+    if (key == "spill_tph" || key == "outflow_tph") return true;
+    for (const auto& st : info.streams)
+      if (st.kind == "onsize" && key == st.sink + "_tph") return true;
+    for (const auto& st : streams)
+      for (const char* f : k_stream_size_figures)
+        if (key == st + "_" + f) return true;
+    return false;
+  };
+  auto is_fraction = [](const std::string& key) {
+    return !(key.ends_with("_tph") || key.ends_with("_mm"));
+  };
+  for (const auto& [k, node] : *pt) {
+    const std::string key(k.str());
+    if (key == "source") continue;
+    if (!known(key))
+      p.fail(key, "is not an index of the run",
+             "an index of kpis.json's \"screen\" block (return_rate, "
+             "fines_removal_efficiency, ...) or <stream>_<figure> with a figure of d10_mm, d50_mm, "
+             "d90_mm, share_8_16mm, share_9_5_12_5mm (onsize_share_8_16mm)");
+    PlantFigure f;
+    f.key = key;
+    if (node.is_number()) {
+      f.value = *p.node(key)->value<double>();
+    } else if (const toml::table* t = node.as_table()) {
+      TomlReader e(*t, p.key_path(key), r.file());
+      if (e.has("value")) f.value = e.number("value");
+      if (e.has("low")) f.low = e.number("low");
+      if (e.has("high")) f.high = e.number("high");
+      if (e.has("spread")) {
+        if (!std::isfinite(f.value)) e.fail("spread", "needs a value to spread about");
+        if (e.has("low") || e.has("high")) e.fail("spread", "give spread or low/high, not both");
+        const double h = e.positive("spread");
+        f.low = f.value - h;
+        f.high = f.value + h;
+      }
+      f.note = e.string("note", "");
+      if (!std::isfinite(f.value) && !std::isfinite(f.low) && !std::isfinite(f.high))
+        e.fail("", "gives no figure", "give value, low, high or value and spread");
+      if (std::isfinite(f.low) && std::isfinite(f.high) && f.low > f.high)
+        e.fail("high", "is below low");
+      e.finish();
+    } else {
+      p.fail(key, "must be a number or a table {value, low, high, spread, note}");
+    }
+    if (is_fraction(key))
+      for (const double v : {f.value, f.low, f.high})
+        if (std::isfinite(v) && (v < 0.0 || v > 1.0))
+          p.fail(key, fmt::format("{} is not a fraction", v),
+                 "fractions are written from 0 to 1: 11.5 % is 0.115");
+    p.node(key);
+    info.plant.push_back(f);
+  }
+  p.finish();
+}
+
 }  // namespace
 
 void build_roller_screen(const CaseContext& ctx, TomlReader& r, Model& m) {
@@ -388,6 +458,7 @@ void build_roller_screen(const CaseContext& ctx, TomlReader& r, Model& m) {
           centre(0).z - 0.5 * rolls[0].d);
   add_box("oversize", "oversize", centre(rolls.size() - 1).x, m.domain_max.x,
           centre(rolls.size() - 1).z);
+  read_plant(r, info);
 }
 
 }  // namespace pdem

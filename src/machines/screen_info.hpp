@@ -3,6 +3,8 @@
 // which stream, how to scale a simulated width to a whole screen and a plant sector.
 #pragma once
 
+#include <array>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -24,6 +26,42 @@ struct ScreenSection {
   int rolls = 0;  // rolls added by this section
 };
 
+// The indices of kpis.json's "screen" block (per screen: t/h and fractions) in the order a report
+// lists them; spill_tph, outflow_tph and the flow of each on-size chute (<chute>_tph) follow them.
+inline constexpr std::array<const char*, 17> k_screen_index_keys = {"feed_tph",
+                                                                    "undersize_tph",
+                                                                    "onsize_tph",
+                                                                    "oversize_tph",
+                                                                    "loss_to_undersize_tph",
+                                                                    "loss_to_oversize_tph",
+                                                                    "total_loss_tph",
+                                                                    "product_share_in_undersize",
+                                                                    "product_share_in_oversize",
+                                                                    "return_rate",
+                                                                    "undersize_return_rate",
+                                                                    "oversize_return_rate",
+                                                                    "onsize_contamination_tph",
+                                                                    "onsize_contamination_share",
+                                                                    "fines_removal_efficiency",
+                                                                    "product_screening_efficiency",
+                                                                    "global_screening_efficiency"};
+
+// The figures of a stream's size distribution that a plant figure may name as
+// <stream>_<figure> (onsize_share_8_16mm, oversize_d50_mm).
+inline constexpr std::array<const char*, 5> k_stream_size_figures = {
+    "d10_mm", "d50_mm", "d90_mm", "share_8_16mm", "share_9_5_12_5mm"};
+
+// One figure the plant measured or specifies, from the case's optional [screen.plant] table, to
+// set beside the simulated one: an index key, or <stream>_<size figure>. A value, a band
+// [low, high] or both; NaN where not given. Fractions as fractions (0.115, not 11.5).
+struct PlantFigure {
+  std::string key;
+  double value = std::numeric_limits<double>::quiet_NaN();
+  double low = std::numeric_limits<double>::quiet_NaN();
+  double high = std::numeric_limits<double>::quiet_NaN();
+  std::string note;
+};
+
 struct ScreenInfo {
   bool present = false;
   std::string domain;            // full, half, slice
@@ -38,6 +76,8 @@ struct ScreenInfo {
   std::vector<ScreenSection> sections;
   int rolls = 0;
   double deck_length = 0.0;  // m, first to last roll centre
+  std::string plant_source;  // where the plant figures come from
+  std::vector<PlantFigure> plant;
 };
 
 }  // namespace pdem

@@ -71,6 +71,11 @@ nlohmann::json flow_chart(const std::filesystem::path& dir, const nlohmann::json
 nlohmann::json partition_chart(const std::filesystem::path& dir, const nlohmann::json& run,
                                const nlohmann::json& kpis);
 
+// The case's plant figures (kpis.json's plant_comparison) one strip each: the plant's band (open
+// bounds run to the strip's end), its value, and the run's value with its 95 % interval.
+// Fractions in %. Null without figures the run has a value for.
+nlohmann::json plant_chart(const nlohmann::json& kpis);
+
 // --- Study charts (study_charts.cpp): from one charts.json of `doe analyze` --------------------
 
 nlohmann::json pareto_chart(const nlohmann::json& charts, const nlohmann::json& analysis);

@@ -315,4 +315,75 @@ json partition_chart(const fs::path& dir, const json& run, const json& kpis) {
              {"layer", layers}});
 }
 
+json plant_chart(const json& kpis) {
+  if (!kpis.contains("plant_comparison")) return nullptr;
+  json strips = json::array();
+  for (const auto& f : kpis["plant_comparison"].value("figures", json::array())) {
+    const std::string key = f.value("key", std::string());
+    if (!f["simulated"].is_number()) continue;
+    const bool frac = !(key.ends_with("_tph") || key.ends_with("_mm"));
+    const double u = frac ? 100.0 : 1.0;
+    auto val = [&](const char* k) {
+      return f.contains(k) && f[k].is_number() ? u * f[k].get<double>() : std::nan("");
+    };
+    const double sim = val("simulated"),
+                 ci = std::isfinite(val("simulated_ci95")) ? val("simulated_ci95") : 0.0;
+    const double value = val("plant_value");
+    double lo = val("plant_low"), hi = val("plant_high");
+    if (!std::isfinite(lo) && !std::isfinite(hi)) lo = hi = value;
+    // The strip's extent: 0-100 % for fractions, else what the numbers span, padded.
+    double x0 = frac ? 0.0
+                     : std::min({sim - ci, std::isfinite(lo) ? lo : sim - ci,
+                                 std::isfinite(hi) ? hi : sim - ci});
+    double x1 = frac ? 100.0
+                     : std::max({sim + ci, std::isfinite(lo) ? lo : sim + ci,
+                                 std::isfinite(hi) ? hi : sim + ci});
+    if (!frac) {
+      const double pad = 0.1 * std::max(x1 - x0, 1e-3 * std::max(std::fabs(x1), 1.0));
+      x0 = std::max(0.0, x0 - pad);
+      x1 += pad;
+    }
+    const std::string unit = frac ? "%" : key.ends_with("_mm") ? "mm" : "t/h";
+    json band = {{"lo", std::isfinite(lo) ? lo : x0}, {"hi", std::isfinite(hi) ? hi : x1}};
+    json run = {{"sim", sim}, {"lo", sim - ci}, {"hi", sim + ci}};
+    json x = {{"type", "quantitative"},
+              {"scale", {{"domain", {x0, x1}}, {"nice", false}}},
+              {"title", key + " (" + unit + ")"}};
+    json layers = json::array();
+    layers.push_back({{"data", {{"values", {band}}}},
+                      {"mark", {{"type", "rect"}, {"color", "#b7dfb0"}, {"opacity", 0.8}}},
+                      {"encoding",
+                       {{"x", {{"field", "lo"}, {"type", "quantitative"}, {"scale", x["scale"]}}},
+                        {"x2", {{"field", "hi"}}}}}});
+    if (std::isfinite(value))
+      layers.push_back(
+          {{"data", {{"values", {{{"v", value}}}}}},
+           {"mark", {{"type", "tick"}, {"color", "#2c7a2c"}, {"thickness", 3}, {"size", 30}}},
+           {"encoding", {{"x", {{"field", "v"}, {"type", "quantitative"}}}}}});
+    layers.push_back(
+        {{"data", {{"values", {run}}}},
+         {"mark", {{"type", "rule"}, {"color", "#222"}, {"strokeWidth", 2}}},
+         {"encoding",
+          {{"x", {{"field", "lo"}, {"type", "quantitative"}}}, {"x2", {{"field", "hi"}}}}}});
+    x["field"] = "sim";
+    layers.push_back(
+        {{"data", {{"values", {run}}}},
+         {"mark", {{"type", "point"}, {"filled", true}, {"color", "#222"}, {"size", 60}}},
+         {"encoding",
+          {{"x", x},
+           {"tooltip",
+            {{{"field", "sim"}, {"title", "this run"}, {"format", ".4g"}},
+             {{"field", "lo"}, {"title", "95 % from"}, {"format", ".4g"}},
+             {{"field", "hi"}, {"title", "to"}, {"format", ".4g"}}}}}}});
+    strips.push_back({{"width", 700}, {"height", 36}, {"layer", layers}});
+  }
+  if (strips.empty()) return nullptr;
+  return vl({{"title",
+              {{"text", "Against the plant"},
+               {"subtitle",
+                "green: the plant's band (tick: its value); black: this run, 95 % "
+                "interval"}}},
+             {"vconcat", strips}});
+}
+
 }  // namespace pdem::report

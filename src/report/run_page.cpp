@@ -215,6 +215,56 @@ void indices_section(Page& page, const json& k) {
             " identical screens, fractions unchanged.</p>");
 }
 
+// The case's [screen.plant] figures beside the run's (kpis.json's plant_comparison).
+void plant_section(Page& page, const json& kpis) {
+  if (!kpis.contains("plant_comparison")) return;
+  const json& pc = kpis["plant_comparison"];
+  page.section("plant", "Against the plant");
+  const std::string src = pc.value("source", std::string());
+  if (!src.empty()) page.text("The plant's figures: " + src + ".");
+  Table t;
+  t.header = {"figure", "this run", "± 95 %", "plant", "plant's band", "unit", "verdict", "note"};
+  t.numeric = {false, true, true, true, true, false, false, false};
+  for (const auto& f : pc.value("figures", json::array())) {
+    const std::string key = f.value("key", std::string());
+    const bool frac = !(key.ends_with("_tph") || key.ends_with("_mm"));
+    auto v = [&](const char* k) {
+      const json x = f.value(k, json());
+      return frac ? pct(x) : num(x);
+    };
+    auto bare = [&](const char* k) {  // without the % sign: the unit column says it
+      std::string s = v(k);
+      return frac && s.ends_with(" %") ? s.substr(0, s.size() - 2) : s;
+    };
+    std::string label = esc(key);
+    for (const auto& i : k_indices)
+      if (key == i.key) label = i.label;
+    const std::string lo = bare("plant_low"), hi = bare("plant_high");
+    const std::string band = lo == "–" && hi == "–" ? "–"
+                             : lo == "–"            ? "≤ " + hi
+                             : hi == "–"            ? "≥ " + lo
+                                                    : lo + "–" + hi;
+    const std::string verdict = f.value("verdict", std::string());
+    const bool reaches = f.value("interval_reaches_plant", json()).is_boolean() &&
+                         f["interval_reaches_plant"].get<bool>();
+    t.rows.push_back({label, bare("simulated"), bare("simulated_ci95"), bare("plant_value"), band,
+                      frac                   ? "%"
+                      : key.ends_with("_mm") ? "mm"
+                                             : "t/h",
+                      verdict == "within" ? "within"
+                      : verdict == "undefined"
+                          ? "no value"
+                          : "<b>" + esc(verdict) + "</b>" +
+                                (reaches ? " (its 95 % interval reaches the band)" : ""),
+                      esc(f.value("note", std::string()))});
+  }
+  page.html(t.html());
+  if (auto c = plant_chart(kpis); !c.is_null())
+    page.chart("chart-plant", c,
+               "Each figure the case declares in [screen.plant]: the plant's band in green, "
+               "this run's value and its 95 % interval in black.");
+}
+
 void balance_section(Page& page, const json& run, const json& kpis) {
   page.section("balance", "Mass balance");
   const json b = run.value("balance", json::object());
@@ -345,6 +395,7 @@ void build_run_page(Page& page, const fs::path& dir, const json& run) {
   for (const auto& w : warnings) page.note(w);
 
   case_section(page, dir, run);
+  if (screen) plant_section(page, kpis);
   if (screen) {
     page.section("flows", "Flows");
     if (auto c = flow_chart(dir, run, kpis); !c.is_null())

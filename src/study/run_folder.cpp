@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "io/atomic_file.hpp"
+#include "machines/screen_info.hpp"
 
 namespace pdem {
 namespace {
@@ -115,27 +116,10 @@ std::optional<double> response_value(const RunFolder& f, const std::string& key)
 }
 
 std::vector<std::string> screen_index_keys(const RunFolder& f) {
-  static const char* const order[] = {"feed_tph",
-                                      "undersize_tph",
-                                      "onsize_tph",
-                                      "oversize_tph",
-                                      "loss_to_undersize_tph",
-                                      "loss_to_oversize_tph",
-                                      "total_loss_tph",
-                                      "product_share_in_undersize",
-                                      "product_share_in_oversize",
-                                      "return_rate",
-                                      "undersize_return_rate",
-                                      "oversize_return_rate",
-                                      "onsize_contamination_tph",
-                                      "onsize_contamination_share",
-                                      "fines_removal_efficiency",
-                                      "product_screening_efficiency",
-                                      "global_screening_efficiency"};
   std::vector<std::string> keys;
   if (!f.kpis.is_object() || !f.kpis.contains("screen")) return keys;
   const auto& s = f.kpis["screen"];
-  for (const char* k : order)
+  for (const char* k : k_screen_index_keys)
     if (s.contains(k)) keys.push_back(k);
   for (auto it = s.begin(); it != s.end(); ++it)
     if (std::find(keys.begin(), keys.end(), it.key()) == keys.end()) keys.push_back(it.key());

@@ -70,7 +70,7 @@ TEST(ReportBrowser, RunAndStudyPagesRenderInChromium) {
   const fs::path out = root / "check.log";
   const std::string cmd = fmt::format(
       "cd \"{0}\" && node tests/regression/report_check.mjs --shots \"{1}\" "
-      "\"{2}/report.html=charts:5\" "
+      "\"{2}/report.html=charts:6\" "
       "\"{3}/report.html=charts:13\" \"{4}/report.html=tables\" \"{5}/report.html=plain\" "
       "\"{6}/report.html=charts:4\" > \"{7}\" 2>&1",
       PDEM_SOURCE_DIR, shots.string(), run.string(), study.string(), tables.string(),

@@ -163,10 +163,11 @@ TEST(ReportRun, RunPageHasEverySectionAndItsData) {
   const fs::path dir = pdem::test::make_report_run(temp("run"));
   const auto r = pdem::write_report(dir);
   EXPECT_EQ(r.kind, "run");
-  EXPECT_EQ(r.charts, 5u);  // flows, partition, passing along the deck, the bed, stream sizes
+  // Against the plant, flows, partition, passing along the deck, the bed, stream sizes.
+  EXPECT_EQ(r.charts, 6u);
   const std::string h = slurp(dir / "report.html");
-  for (const char* id :
-       {"case", "flows", "partition", "deck", "sizes", "indices", "balance", "runtime", "picture"})
+  for (const char* id : {"case", "plant", "flows", "partition", "deck", "sizes", "indices",
+                         "balance", "runtime", "picture"})
     EXPECT_NE(h.find(std::string("<h2 id=\"") + id + "\">"), std::string::npos) << id;
   // Passing along the deck: the fixture's 12 g of 12 mm pellets under gap 13 (the first 14 mm
   // gap, 1.0056-1.0946 m along the deck) over the 25 s window, scaled to the whole screen (x 6):
@@ -181,6 +182,15 @@ TEST(ReportRun, RunPageHasEverySectionAndItsData) {
             std::string::npos);
   EXPECT_NE(h.find("speed along the deck (m/s)"), std::string::npos);  // the bed chart
   EXPECT_NE(h.find("Fines removal efficiency FRE"), std::string::npos);
+  // Against the plant: the fixture's return rate (its kpis.json: 19.7 %) lies above the declared
+  // 8.6-14.4 %, its on-size's 8-16 mm share (93.9 %) within >= 80 %.
+  EXPECT_NE(h.find("<td>Return rate (under + over) / feed</td><td class=\"n\">19.7</td>"),
+            std::string::npos);
+  EXPECT_NE(
+      h.find("<td class=\"n\">11.5</td><td class=\"n\">8.6–14.4</td><td>%</td><td><b>above</b>"),
+      std::string::npos);
+  EXPECT_NE(h.find("<td class=\"n\">≥ 80</td><td>%</td><td>within</td>"), std::string::npos);
+  EXPECT_NE(h.find("the plant's band"), std::string::npos);  // the chart's subtitle
   EXPECT_NE(h.find("per sector (× 11)"), std::string::npos);
   EXPECT_NE(h.find("gap 8.8 mm (undersize)"), std::string::npos);  // in the partition spec
   EXPECT_NE(h.find("undersize cut d50 "), std::string::npos);

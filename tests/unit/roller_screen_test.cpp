@@ -148,4 +148,60 @@ TEST(RollerScreen, WarnsOfValuesNoScreenUses) {
                      "every pellet passes every gap"));
 }
 
+// [screen.plant]: the base case declares the plant's return rate, FRE and product size; a value
+// typed as a percentage, a key that is no index, or a table without a figure are refused at
+// their key.
+TEST(RollerScreen, PlantFiguresAreReadAndChecked) {
+  const auto c = pdem::load_case(base_case().string());
+  const auto& p = c.model.screen.plant;
+  ASSERT_EQ(p.size(), 3u);
+  auto find = [&](const std::string& key) -> const pdem::PlantFigure* {
+    for (const auto& f : p)
+      if (f.key == key) return &f;
+    return nullptr;
+  };
+  ASSERT_NE(find("return_rate"), nullptr);
+  EXPECT_DOUBLE_EQ(find("return_rate")->value, 0.1152);
+  EXPECT_DOUBLE_EQ(find("return_rate")->low, 0.086);
+  ASSERT_NE(find("onsize_share_8_16mm"), nullptr);
+  EXPECT_TRUE(std::isnan(find("onsize_share_8_16mm")->value));
+  EXPECT_DOUBLE_EQ(find("onsize_share_8_16mm")->low, 0.80);
+  EXPECT_FALSE(c.model.screen.plant_source.empty());
+
+  const auto pct = expect_error({"screen.plant.return_rate=11.5"});
+  EXPECT_EQ(pct.key(), "screen.plant.return_rate");
+  EXPECT_NE(std::string(pct.what()).find("11.5 % is 0.115"), std::string::npos);
+  const auto bogus = expect_error({"screen.plant.retrun_rate=0.1"});
+  EXPECT_EQ(bogus.key(), "screen.plant.retrun_rate");
+  EXPECT_NE(std::string(bogus.what()).find("not an index"), std::string::npos);
+
+  // A case of one's own that extends the base: spread about a value, a chute's flow, a stream's
+  // d50; a table with no figure is refused.
+  const fs::path dir = fs::temp_directory_path() / "pdem_plant_case";
+  fs::create_directories(dir);
+  auto write = [&](const std::string& name, const std::string& body) {
+    std::ofstream(dir / name) << "extends = \"" << base_case().generic_string() << "\"\n"
+                              << "[screen.plant]\n"
+                              << body;
+    return (dir / name).string();
+  };
+  const auto own = pdem::load_case(write("own.toml",
+                                         "onsize_14_tph = { value = 50.0, spread = 5.0 }\n"
+                                         "oversize_d50_mm = 17.5\n"));
+  const pdem::PlantFigure* chute = nullptr;
+  for (const auto& f : own.model.screen.plant)
+    if (f.key == "onsize_14_tph") chute = &f;
+  ASSERT_NE(chute, nullptr);
+  EXPECT_DOUBLE_EQ(chute->low, 45.0);
+  EXPECT_DOUBLE_EQ(chute->high, 55.0);
+  EXPECT_EQ(own.model.screen.plant.size(), 5u);  // the base's three and these two
+  try {
+    pdem::load_case(write("empty.toml", "undersize_tph = { note = \"no figure\" }\n"));
+    ADD_FAILURE() << "a figure without a value was accepted";
+  } catch (const pdem::CaseError& e) {
+    EXPECT_EQ(e.key(), "screen.plant.undersize_tph");
+    EXPECT_NE(std::string(e.what()).find("gives no figure"), std::string::npos);
+  }
+}
+
 }  // namespace

@@ -25,7 +25,7 @@ const Split k_under{0.9, 0.05, 0.0}, k_on14{0.1, 0.5, 0.0}, k_on18{0.0, 0.4, 0.3
 // A 0.3 m slice of a 1.8 m screen fed 1 kg/s (10 % fines of 6 mm, 80 % product of 12 mm,
 // 10 % coarse of 20 mm) for 20 s; nothing leaves for the first 5 s, then every 0.5 s bin
 // carries the splits above, times (1 + wobble(b)).
-fs::path make_run(const std::string& name, double wobble) {
+fs::path make_run(const std::string& name, double wobble, const std::string& plant = "") {
   const fs::path dir = fs::temp_directory_path() / "pdem_kpis" / name;
   fs::remove_all(dir);
   fs::create_directories(dir);
@@ -34,7 +34,8 @@ fs::path make_run(const std::string& name, double wobble) {
     "feed_tph": 21.6, "fines_below_mm": 8.0, "coarse_above_mm": 18.0,
     "streams": [{"sink": "spill", "kind": "spill"}, {"sink": "undersize", "kind": "undersize"},
                 {"sink": "onsize_14", "kind": "onsize"}, {"sink": "onsize_18", "kind": "onsize"},
-                {"sink": "oversize", "kind": "oversize"}]}})";
+                {"sink": "oversize", "kind": "oversize"}])"
+                                  << (plant.empty() ? "" : ", \"plant\": " + plant) << "}}";
   std::ofstream(dir / "classes.csv")
       << "factory,class,diameter_mm,lower_mm,upper_mm,target_mass_fraction,inserted_count,"
          "inserted_kg,inserted_mass_fraction\n"
@@ -182,6 +183,53 @@ TEST(ScreenKpis, StreamSizeDistributionsAsASieveReadsThem) {
   // The feed: its classes as inserted (10 / 80 / 10 %); the spill stream is empty.
   EXPECT_NEAR(k["size_distributions"]["feed"]["share_8_16mm"].get<double>(), 0.8, 1e-12);
   EXPECT_TRUE(k["size_distributions"]["spill"]["d50_mm"].is_null());
+}
+
+// The case's plant figures against the run's: the verdict for a band, an open bound and a bare
+// value; a stream's size figure; an index the run has no value for.
+TEST(ScreenKpis, PlantFiguresBesideTheRuns) {
+  const std::string plant = R"({"source": "test plant", "figures": [
+      {"key": "return_rate", "value": 0.1152, "low": 0.086, "high": 0.144, "note": "n"},
+      {"key": "fines_removal_efficiency", "value": null, "low": 0.8, "high": null, "note": ""},
+      {"key": "onsize_share_8_16mm", "value": null, "low": 0.95, "high": null, "note": ""},
+      {"key": "onsize_tph", "value": 20.0, "low": null, "high": null, "note": ""},
+      {"key": "spill_tph", "value": null, "low": null, "high": 0.5, "note": ""},
+      {"key": "product_share_in_undersize", "value": null, "low": 0.2, "high": 0.4, "note": ""}]})";
+  const auto wobbly = pdem::screen_kpis(make_run("plant_wobble", 0.3, plant));
+  const auto k = pdem::screen_kpis(make_run("plant", 0.0, plant));
+  ASSERT_TRUE(k.contains("plant_comparison"));
+  EXPECT_EQ(k["plant_comparison"]["source"], "test plant");
+  const auto& f = k["plant_comparison"]["figures"];
+  ASSERT_EQ(f.size(), 6u);
+  // Return rate (0.13 + 0.11) / 1 = 0.24, above 8.6-14.4 %; no spread, so its interval is the
+  // point and does not reach the band.
+  EXPECT_EQ(f[0]["key"], "return_rate");
+  EXPECT_NEAR(f[0]["simulated"].get<double>(), 0.24, 1e-12);
+  EXPECT_EQ(f[0]["verdict"], "above");
+  EXPECT_FALSE(f[0]["interval_reaches_plant"].get<bool>());
+  EXPECT_DOUBLE_EQ(f[0]["plant_value"].get<double>(), 0.1152);
+  EXPECT_EQ(f[0]["note"], "n");
+  EXPECT_EQ(f[1]["verdict"], "within");  // FRE 0.9 >= 0.8
+  // On-size: 0.01 kg of 6 mm, 0.72 of 12 mm (11-13 mm), 0.03 of 20 mm: 0.72 / 0.76 in 8-16 mm.
+  EXPECT_NEAR(f[2]["simulated"].get<double>(), 0.72 / 0.76, 1e-12);
+  EXPECT_EQ(f[2]["verdict"], "below");
+  EXPECT_TRUE(f[2]["simulated_ci95"].is_null());
+  // A bare value is a band of one value: 16.416 t/h is below 20.
+  EXPECT_NEAR(f[3]["simulated"].get<double>(), 0.76 * 21.6, 1e-9);
+  EXPECT_EQ(f[3]["verdict"], "below");
+  EXPECT_EQ(f[4]["verdict"], "within");  // nothing spilt, at most 0.5 t/h
+  // Product share of the undersize 0.04 / 0.13 = 0.308: within 0.2-0.4.
+  EXPECT_EQ(f[5]["verdict"], "within");
+  // With batch-to-batch spread the return rate keeps its verdict and gains an interval; its
+  // verdict agrees with where the value lies.
+  const auto& w = wobbly["plant_comparison"]["figures"][0];
+  ASSERT_TRUE(w["simulated_ci95"].is_number());
+  EXPECT_GT(w["simulated_ci95"].get<double>(), 0.0);
+  const double sim = w["simulated"].get<double>(), ci = w["simulated_ci95"].get<double>();
+  EXPECT_EQ(w["verdict"], sim > 0.144 ? "above" : sim < 0.086 ? "below" : "within");
+  EXPECT_EQ(w["interval_reaches_plant"].get<bool>(), sim - ci <= 0.144 && sim + ci >= 0.086);
+  // A run without [screen.plant] has no comparison.
+  EXPECT_FALSE(pdem::screen_kpis(make_run("no_plant", 0.0)).contains("plant_comparison"));
 }
 
 }  // namespace
