@@ -308,7 +308,11 @@ void run_steps(const Case& c, const RunOptions& opt, State& s, RunCounters& rc, 
     if (!vtk || s.time + 0.5 * m.dt < rc.next_vtk) return;
     finish_step(m, s);
     rc.next_vtk += m.output.vtk_interval;
-    if (s.removed_pending == 0) {
+    // The particle series starts with the first frame that holds a particle (a fed screen is
+    // empty at t = 0, and ParaView opens a series at its first frame); the walls start at once.
+    if (vtk->particle_frames() == 0 && s.p.size() == s.removed_pending) {
+      // nothing to show yet
+    } else if (s.removed_pending == 0) {
       vtk->write_particles(s.time, s.p);
     } else {  // leave out the collected and lost particles still in the arrays
       std::vector<std::uint32_t> keep;

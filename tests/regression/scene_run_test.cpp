@@ -104,19 +104,30 @@ TEST(SceneRun, RollDropBalancesAndWritesEveryOutput) {
   EXPECT_LE(phases,
             std::stod(perf.back().at("wall_s")) - std::stod(perf.front().at("wall_s")) + 1e-5);
 
-  // Frames at t = 0, 0.2, ..., 2.0, listed in the series files.
-  for (const char* base : {"particles", "walls"}) {
-    for (int k = 0; k <= 10; ++k)
-      EXPECT_TRUE(fs::exists(out / "vtk" / (std::string(base) + "_" + std::to_string(k) + ".vtp")))
-          << base << " frame " << k;
-    std::ifstream pvd(out / (std::string(base) + ".pvd"));
+  // Wall frames at t = 0, 0.2, ..., 2.0; particle frames from the first that holds a pellet (the
+  // factory's first pellets appear after t = 0: ParaView opens a series on a frame with
+  // something in it), listed in the series files.
+  auto frames = [&](const std::string& base) {
+    std::ifstream pvd(out / (base + ".pvd"));
     std::string text((std::istreambuf_iterator<char>(pvd)), std::istreambuf_iterator<char>());
     std::size_t count = 0;
     for (std::size_t at = text.find("<DataSet"); at != std::string::npos;
          at = text.find("<DataSet", at + 1))
       ++count;
-    EXPECT_EQ(count, 11u) << base;
-  }
+    return std::pair{count, text};
+  };
+  for (int k = 0; k <= 10; ++k)
+    EXPECT_TRUE(fs::exists(out / "vtk" / ("walls_" + std::to_string(k) + ".vtp"))) << k;
+  EXPECT_EQ(frames("walls").first, 11u);
+  const auto [n, text] = frames("particles");
+  EXPECT_EQ(n, 10u);  // t = 0.2 ... 2.0
+  EXPECT_EQ(text.find("timestep=\"0\""), std::string::npos) << text;
+  for (std::size_t k = 0; k < n; ++k)
+    EXPECT_TRUE(fs::exists(out / "vtk" / ("particles_" + std::to_string(k) + ".vtp"))) << k;
+  std::ifstream first(out / "vtk" / "particles_0.vtp");
+  const std::string head((std::istreambuf_iterator<char>(first)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(head.find("NumberOfPoints=\"0\""), std::string::npos) << "frame 0 is empty";
+  EXPECT_NE(head.find("NumberOfPoints=\""), std::string::npos);
 }
 
 }  // namespace
