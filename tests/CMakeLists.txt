@@ -6,6 +6,7 @@ file(GLOB PDEM_TEST_SUPPORT CONFIGURE_DEPENDS support/*.cpp)
 add_library(pelletdem_test_support STATIC ${PDEM_TEST_SUPPORT})
 target_include_directories(pelletdem_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pelletdem_test_support PUBLIC pelletdem_lib GTest::gtest)
+target_compile_definitions(pelletdem_test_support PRIVATE PDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 foreach(kind unit validation regression)
   file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${kind}/*.cpp)

@@ -10,11 +10,13 @@
 #include "cli/doe_command.hpp"
 #include "cli/screen_output.hpp"
 #include "cli/study_command.hpp"
+#include "io/atomic_file.hpp"
 #include "io/case_error.hpp"
 #include "io/case_file.hpp"
 #include "io/runner.hpp"
 #include "pelletdem/version.hpp"
 #include "report/report.hpp"
+#include "report/screen_drawing.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"pelletdem: DEM of green iron-ore pellets on roller screens"};
@@ -49,6 +51,15 @@ int main(int argc, char** argv) {
   auto* check = app.add_subcommand("check", "parse and validate a case file, run nothing");
   check->add_option("case", case_path, "case file (TOML)")->required()->check(CLI::ExistingFile);
   check->add_option("--set", sets, "override a case key")->take_all();
+
+  std::string drawing_out;
+  auto* draw = app.add_subcommand(
+      "draw", "draw a roller screen's geometry as the case builds it (labelled SVG), run nothing");
+  draw->add_option("case", case_path, "case file (TOML) with a [screen]")
+      ->required()
+      ->check(CLI::ExistingFile);
+  draw->add_option("--out", drawing_out, "SVG file to write (default <case name>_screen.svg)");
+  draw->add_option("--set", sets, "override a case key")->take_all();
 
   std::string kpi_dir;
   auto* kpis = app.add_subcommand("kpis", "(re)compute the screening indices of a run folder");
@@ -97,6 +108,16 @@ int main(int argc, char** argv) {
   try {
     const pdem::Case c = pdem::load_case(case_path, sets);
     for (const auto& w : c.warnings) fmt::print(stderr, "warning: {}\n", w);
+    if (draw->parsed()) {
+      if (!c.model.screen.present) {
+        fmt::print(stderr, "error: {}: no [screen] to draw\n", case_path);
+        return 2;
+      }
+      const std::string file = drawing_out.empty() ? c.model.name + "_screen.svg" : drawing_out;
+      pdem::write_file_atomic(file, pdem::report::screen_drawing_svg(c.model) + "\n");
+      fmt::print("{}: the screen as built -> {}\n", case_path, file);
+      return 0;
+    }
     if (check->parsed()) {
       const pdem::Model& m = c.model;
       const std::size_t walls =

@@ -26,6 +26,7 @@
 #include "io/vtk_writer.hpp"
 #include "pelletdem/version.hpp"
 #include "physics/precision.hpp"
+#include "report/screen_drawing.hpp"
 
 namespace pdem {
 namespace {
@@ -539,6 +540,8 @@ RunSummary run_case(const Case& c, const RunOptions& opt) {
   const fs::path out(opt.out_dir);
   if (std::error_code ec; !fs::create_directories(out, ec) && ec)
     throw std::runtime_error("cannot make the output folder " + out.string() + ": " + ec.message());
+  // The screen as built, labelled (the report shows it beside the case).
+  if (m.screen.present) write_file_atomic(out / "screen.svg", report::screen_drawing_svg(m) + "\n");
 
   State s;
   RunCounters rc;

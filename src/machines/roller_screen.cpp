@@ -322,6 +322,13 @@ void build_roller_screen(const CaseContext& ctx, TomlReader& r, Model& m) {
   fac.classes = read_size_distribution(ctx, d);
   d.finish();
   const Vec3 head = deck.world(head_offset, 0.0) + Vec3{0.0, 0.0, drop};
+  info.belt_head_x = head.x;
+  info.belt_head_z = head.z;
+  info.belt_angle_deg = beta * 180.0 / k_pi;
+  info.belt_length = belt_len;
+  info.belt_speed = belt_speed;
+  info.drop = drop;
+  info.head_offset = head_offset;
   const Vec3 dir{std::cos(beta), 0.0, std::sin(beta)};
   const Vec3 belt_n{-std::sin(beta), 0.0, std::cos(beta)};
   RectWall belt;

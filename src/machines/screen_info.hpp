@@ -76,6 +76,10 @@ struct ScreenInfo {
   std::vector<ScreenSection> sections;
   int rolls = 0;
   double deck_length = 0.0;  // m, first to last roll centre
+  // The feed belt as built: its head (world x, z; m), `drop` and `head_offset` as given.
+  double belt_head_x = 0.0, belt_head_z = 0.0;
+  double belt_angle_deg = 0.0, belt_length = 0.0, belt_speed = 0.0;
+  double drop = 0.0, head_offset = 0.0;
   std::string plant_source;  // where the plant figures come from
   std::vector<PlantFigure> plant;
 };

@@ -137,6 +137,10 @@ void case_section(Page& page, const fs::path& dir, const json& run) {
                       num(s.value("roll_diameter_mm", json())), num(s.value("speed_rpm", json()))});
   }
   page.html(t.html());
+  if (const auto svg = read_text(dir / "screen.svg"); svg && svg->starts_with("<svg"))
+    page.html("<figure>" + *svg +
+              "</figure><p class=\"caption\">The screen as the case builds it (screen.svg, "
+              "written at the run's start): sections, gaps, the feed's drop and head offset.</p>");
 }
 
 // Label and unit of each index of kpis.json, in the order they are listed.

@@ -14,7 +14,9 @@
 #include "analysis/screen_kpis.hpp"
 #include "core/particles.hpp"
 #include "geometry/walls.hpp"
+#include "io/case_file.hpp"
 #include "io/vtk_writer.hpp"
+#include "report/screen_drawing.hpp"
 
 namespace pdem::test {
 
@@ -143,6 +145,11 @@ fs::path make_report_run(const fs::path& dir) {
   const double width = 1.8, sim = 0.3, feed_tph = 130.0, duration = 30.0, bin = 0.5;
   const double feed_kg_s = feed_tph / 3.6 * sim / width;
   const double density = 3500.0;
+  // The drawing a run writes at its start, here of the shipped base screen.
+  std::ofstream(dir / "screen.svg")
+      << report::screen_drawing_svg(
+             load_case((fs::path(PDEM_SOURCE_DIR) / "cases" / "base_case.toml").string()).model)
+      << "\n";
   // 36 classes from 5.9 to 22 mm, log-normal feed about 11.5 mm.
   std::vector<double> d, frac;
   double sum = 0.0;

@@ -195,7 +195,8 @@ TEST(ReportRun, RunPageHasEverySectionAndItsData) {
   EXPECT_NE(h.find("gap 8.8 mm (undersize)"), std::string::npos);  // in the partition spec
   EXPECT_NE(h.find("undersize cut d50 "), std::string::npos);
   EXPECT_NE(h.find("class=\"pdem-snapshot\""), std::string::npos);
-  EXPECT_NE(h.find("12 × 8.8"), std::string::npos);  // the sections table
+  EXPECT_NE(h.find("12 × 8.8"), std::string::npos);                       // the sections table
+  EXPECT_NE(h.find("class=\"pdem-screen-drawing\""), std::string::npos);  // screen.svg
   EXPECT_NE(h.find("Every pellet is accounted for."), std::string::npos);
   EXPECT_NE(h.find("hertz_mindlin_jkr, rolling resistance constant_torque"), std::string::npos);
   EXPECT_NE(h.find("<td>pellet – pellet</td>"), std::string::npos);  // the interactions table
