@@ -268,6 +268,7 @@ std::string Page::finish(const JsLibraries& js) const {
     h += "<script>" + js.vega + "\n</script>\n<script>" + js.vega_lite + "\n</script>\n<script>" +
          js.vega_embed + "\n</script>\n<script>" + k_boot + "</script>\n";
   }
+  if (!scripts_.empty()) h += "<script>" + scripts_ + "</script>\n";
   return h + "</body></html>\n";
 }
 

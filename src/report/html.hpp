@@ -61,6 +61,8 @@ class Page {
   // A chart placeholder <div id=id class=chart> rendered by vegaEmbed from `spec` (Vega-Lite).
   void chart(const std::string& id, nlohmann::json spec, const std::string& caption = "");
   std::size_t charts() const { return specs_.size(); }
+  // A script of the page's own (no library), run after the body whether or not charts are drawn.
+  void script(const std::string& js) { scripts_ += js; }
 
   // The whole document. Without the libraries the charts are replaced by a notice.
   std::string finish(const JsLibraries& js) const;
@@ -69,6 +71,7 @@ class Page {
   std::string title_, subtitle_, body_;
   std::vector<std::pair<std::string, std::string>> nav_;  // (id, title)
   nlohmann::json specs_ = nlohmann::json::object();
+  std::string scripts_;
 };
 
 // Any JSON value as HTML (json_view.cpp): scalars as text (numbers to 4 digits), an array of

@@ -374,6 +374,24 @@ void picture_section(Page& page, const fs::path& dir, const json& run) {
           snap->wall_file.empty() ? ""
                                   : ", " + fs::relative(snap->wall_file, dir).generic_string())) +
       "</p>");
+  // The bed in motion: the last frames of the side view, played in the page.
+  SnapshotOptions ao = o;
+  ao.max_particles = 4000;
+  std::optional<Animation> anim;
+  try {
+    anim = render_animation(dir, ao, 12, &why);
+  } catch (const std::exception& e) {
+    why = e.what();
+  }
+  if (!anim) return;
+  page.html("<h3>The bed in motion</h3>" + anim->html);
+  page.script(anim->script);
+  page.html(
+      "<p class=\"caption\">" +
+      esc(fmt::format("The side view's last {} ParaView frames, t = {}–{} s (the {} pellets "
+                      "nearest the viewer in each), coloured as above; play, or pick a frame.",
+                      anim->frames, num(anim->t0), num(anim->t1), ao.max_particles)) +
+      "</p>");
 }
 
 }  // namespace

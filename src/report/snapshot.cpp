@@ -8,6 +8,7 @@
 #include <cmath>
 #include <iterator>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <numeric>
 
 #include "report/html.hpp"
@@ -340,6 +341,198 @@ std::optional<Snapshot> render_snapshot(const std::filesystem::path& run_dir,
   }
   if (why) *why = "the last particle frames hold no pellets";
   return std::nullopt;
+}
+
+namespace {
+
+std::string base64(const std::vector<unsigned char>& b) {
+  static const char* const k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string o;
+  o.reserve((b.size() + 2) / 3 * 4);
+  for (std::size_t i = 0; i < b.size(); i += 3) {
+    const unsigned v = (static_cast<unsigned>(b[i]) << 16) |
+                       (i + 1 < b.size() ? static_cast<unsigned>(b[i + 1]) << 8 : 0u) |
+                       (i + 2 < b.size() ? static_cast<unsigned>(b[i + 2]) : 0u);
+    o += k[(v >> 18) & 63];
+    o += k[(v >> 12) & 63];
+    o += i + 1 < b.size() ? k[(v >> 6) & 63] : '=';
+    o += i + 2 < b.size() ? k[v & 63] : '=';
+  }
+  return o;
+}
+
+// The player: decodes each frame (per pellet x, y in tenths of a pixel as little-endian uint16,
+// radius in tenths of a pixel as uint8, colour bin as uint8) and draws it over the walls.
+constexpr const char* k_player = R"JS(
+(function () {
+  document.querySelectorAll('.pdem-anim').forEach(function (box) {
+    var d = JSON.parse(box.querySelector('script[type="application/json"]').textContent);
+    var cv = box.querySelector('canvas'), ctx = cv.getContext('2d');
+    var frames = d.frames.map(function (f) {
+      var s = atob(f.data), b = new Uint8Array(s.length);
+      for (var i = 0; i < s.length; ++i) b[i] = s.charCodeAt(i);
+      return { t: f.t, b: b };
+    });
+    var k = frames.length - 1, timer = null;
+    var slider = box.querySelector('input'), label = box.querySelector('.pdem-anim-t');
+    var button = box.querySelector('button');
+    slider.max = frames.length - 1;
+    function draw() {
+      ctx.fillStyle = '#ffffff';
+      ctx.fillRect(0, 0, cv.width, cv.height);
+      ctx.fillStyle = '#b4bcc5';
+      ctx.strokeStyle = '#56606b';
+      d.walls.forEach(function (w) {
+        ctx.beginPath();
+        for (var i = 0; i < w.length; i += 2) ctx[i ? 'lineTo' : 'moveTo'](w[i], w[i + 1]);
+        ctx.closePath();
+        ctx.fill();
+        ctx.stroke();
+      });
+      var b = frames[k].b;
+      for (var i = 0; i + 6 <= b.length; i += 6) {
+        var x = (b[i] | (b[i + 1] << 8)) / 10, y = (b[i + 2] | (b[i + 3] << 8)) / 10;
+        ctx.fillStyle = d.colours[b[i + 5]];
+        ctx.beginPath();
+        ctx.arc(x, y, Math.max(b[i + 4] / 10, 0.4), 0, 2 * Math.PI);
+        ctx.fill();
+      }
+      slider.value = k;
+      label.textContent = 't = ' + frames[k].t.toFixed(2) + ' s (' + (k + 1) + ' of ' +
+          frames.length + ')';
+    }
+    function stop() { if (timer) { clearInterval(timer); timer = null; } button.textContent = 'play'; }
+    button.addEventListener('click', function () {
+      if (timer) { stop(); return; }
+      button.textContent = 'pause';
+      timer = setInterval(function () { k = (k + 1) % frames.length; draw(); }, d.ms);
+    });
+    slider.addEventListener('input', function () { stop(); k = Number(slider.value); draw(); });
+    draw();
+  });
+})();
+)JS";
+
+}  // namespace
+
+std::optional<Animation> render_animation(const std::filesystem::path& run_dir,
+                                          const SnapshotOptions& opt, std::size_t max_frames,
+                                          std::string* why) {
+  const auto frames = read_pvd(run_dir / "particles.pvd");
+  const auto walls = read_pvd(run_dir / "walls.pvd");
+  std::vector<std::pair<double, SceneFrame>> scenes;  // the last frames with pellets, in order
+  for (std::size_t k = frames.size(); k > 0 && scenes.size() < max_frames; --k) {
+    SceneFrame f = scene_from_vtp(read_vtp(frames[k - 1].second), nullptr);
+    if (!f.x.empty()) scenes.emplace_back(frames[k - 1].first, std::move(f));
+  }
+  if (scenes.size() < 2) {
+    if (why) *why = "fewer than two particle frames hold pellets";
+    return std::nullopt;
+  }
+  std::reverse(scenes.begin(), scenes.end());
+  // Walls: the frame at or before the last particle frame.
+  std::filesystem::path wall_file;
+  for (const auto& [t, f] : walls)
+    if (t <= scenes.back().first + 1e-9) wall_file = f;
+  SceneFrame wall_scene;
+  if (!wall_file.empty()) {
+    const VtpFile none, w = read_vtp(wall_file);
+    wall_scene = scene_from_vtp(none, &w);
+  }
+  // The side view (x right, z up), the nearest pellets: the smallest y.
+  Box b;
+  Scale scale{1e300, 0.0, 10};
+  for (const auto& [t, f] : scenes)
+    for (std::size_t i = 0; i < f.x.size(); ++i) {
+      b.add({f.x[i], f.z[i]}, 5e-4 * f.d_mm[i]);
+      scale.lo = std::min(scale.lo, f.d_mm[i]);
+      scale.hi = std::max(scale.hi, f.d_mm[i]);
+    }
+  std::vector<std::vector<P2>> polys;
+  for (const auto& w : wall_scene.walls) {
+    std::vector<P2> pts;
+    for (std::size_t k = 0; k + 2 < w.points.size(); k += 3)
+      pts.push_back({w.points[k], w.points[k + 2]});
+    if (pts.empty()) continue;
+    polys.push_back(hull(std::move(pts)));
+    for (const P2& p : polys.back()) b.add(p);
+  }
+  if (scale.hi < 1.02 * scale.lo) scale.bins = 1;
+  const double margin = 6.0, span_x = std::max(b.x1 - b.x0, 1e-6),
+               span_y = std::max(b.y1 - b.y0, 1e-6);
+  double px = std::min((opt.width_px - 2 * margin) / span_x, 0.55 * opt.width_px / span_y);
+  px = std::min(px, 6500.0 / std::max(span_x, span_y));  // tenths of a pixel fit a uint16
+  const double w_px = std::ceil(span_x * px + 2 * margin),
+               h_px = std::ceil(span_y * px + 2 * margin);
+  auto X = [&](double x) { return margin + (x - b.x0) * px; };
+  auto Y = [&](double z) { return margin + (b.y1 - z) * px; };
+
+  nlohmann::json data;
+  data["ms"] = 450;
+  nlohmann::json colours = nlohmann::json::array();
+  for (int k = 0; k < scale.bins; ++k)
+    colours.push_back(
+        rgb(k_palette[static_cast<std::size_t>(
+                scale.bins == 1 ? 5 : std::lround(9.0 * k / std::max(1, scale.bins - 1)))],
+            0.0, 0.0));
+  data["colours"] = colours;
+  nlohmann::json wl = nlohmann::json::array();
+  for (const auto& poly : polys) {
+    nlohmann::json pts = nlohmann::json::array();
+    for (const P2& q : poly) {
+      pts.push_back(std::round(X(q.x) * 10) / 10);
+      pts.push_back(std::round(Y(q.y) * 10) / 10);
+    }
+    wl.push_back(pts);
+  }
+  data["walls"] = wl;
+  Animation a;
+  nlohmann::json fr = nlohmann::json::array();
+  for (const auto& [t, f] : scenes) {
+    std::vector<std::size_t> order(f.x.size());
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    auto nearer = [&](std::size_t p, std::size_t q) { return f.y[p] < f.y[q]; };
+    if (order.size() > opt.max_particles) {
+      std::nth_element(order.begin(),
+                       order.begin() + static_cast<std::ptrdiff_t>(opt.max_particles), order.end(),
+                       nearer);
+      order.resize(opt.max_particles);
+    }
+    std::sort(order.begin(), order.end(),
+              [&](std::size_t p, std::size_t q) { return nearer(q, p); });
+    std::vector<unsigned char> bytes;
+    bytes.reserve(6 * order.size());
+    for (std::size_t i : order) {
+      const auto qx = static_cast<unsigned>(std::clamp(std::lround(X(f.x[i]) * 10), 0L, 65535L));
+      const auto qy = static_cast<unsigned>(std::clamp(std::lround(Y(f.z[i]) * 10), 0L, 65535L));
+      const auto qr =
+          static_cast<unsigned>(std::clamp(std::lround(0.5e-3 * f.d_mm[i] * px * 10), 1L, 255L));
+      bytes.insert(
+          bytes.end(),
+          {static_cast<unsigned char>(qx & 255), static_cast<unsigned char>(qx >> 8),
+           static_cast<unsigned char>(qy & 255), static_cast<unsigned char>(qy >> 8),
+           static_cast<unsigned char>(qr), static_cast<unsigned char>(scale.bin(f.d_mm[i]))});
+    }
+    std::string enc = base64(bytes);
+    a.bytes += enc.size();
+    fr.push_back({{"t", t}, {"data", std::move(enc)}});
+  }
+  data["frames"] = std::move(fr);
+  std::string json = data.dump();
+  for (std::size_t at = json.find("</"); at != std::string::npos; at = json.find("</", at + 2))
+    json.replace(at, 2, "<\\/");
+  a.frames = scenes.size();
+  a.t0 = scenes.front().first;
+  a.t1 = scenes.back().first;
+  a.html = fmt::format(
+      "<div class=\"pdem-anim\"><div><button type=\"button\">play</button> <input type=\"range\" "
+      "min=\"0\" max=\"0\" step=\"1\" aria-label=\"frame\"> <span "
+      "class=\"pdem-anim-t\"></span></div><canvas width=\"{:.0f}\" height=\"{:.0f}\" "
+      "role=\"img\" aria-label=\"the bed on the screen, frame by frame\"></canvas><script "
+      "type=\"application/json\">{}</script></div>",
+      w_px, h_px, json);
+  a.script = k_player;
+  return a;
 }
 
 }  // namespace pdem::report

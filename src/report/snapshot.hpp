@@ -49,4 +49,19 @@ std::optional<Snapshot> render_scene(const SceneFrame& scene, const SnapshotOpti
 std::optional<Snapshot> render_snapshot(const std::filesystem::path& run_dir,
                                         const SnapshotOptions& opt, std::string* why);
 
+// A short animation of the side view: the last `max_frames` particle frames of the run (at most
+// `opt.max_particles` pellets each, the nearest to the viewer), pellets coloured by diameter and
+// the walls of the last frame in grey, as an HTML fragment (a canvas, the frames as inline
+// base64 data, a play / pause button, a slider and the frame's time) with its script separate.
+// Nothing (and why) with fewer than two frames holding pellets.
+struct Animation {
+  std::string html, script;
+  std::size_t frames = 0;
+  double t0 = 0.0, t1 = 0.0;
+  std::size_t bytes = 0;  // of the frames' data
+};
+std::optional<Animation> render_animation(const std::filesystem::path& run_dir,
+                                          const SnapshotOptions& opt, std::size_t max_frames,
+                                          std::string* why);
+
 }  // namespace pdem::report

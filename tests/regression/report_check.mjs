@@ -81,6 +81,28 @@ for (const arg of pages) {
       picture: document.querySelector('#picture') !== null,
       pellets: document.querySelectorAll('svg.pdem-snapshot circle').length,
       tables: document.querySelectorAll('table').length,
+      // The animation's canvas: how many of its pixels the player painted other than white, on
+      // the frame shown and after stepping to the first.
+      animation: [...document.querySelectorAll('.pdem-anim')].map((a) => {
+        const cv = a.querySelector('canvas');
+        const painted = () => {
+          const copy = document.createElement('canvas');
+          copy.width = cv.width;
+          copy.height = cv.height;
+          const cx = copy.getContext('2d', { willReadFrequently: true });
+          cx.drawImage(cv, 0, 0);
+          const d = cx.getImageData(0, 0, cv.width, cv.height).data;
+          let n = 0;
+          for (let i = 0; i < d.length; i += 4) if (d[i] < 250 || d[i + 1] < 250 || d[i + 2] < 250) ++n;
+          return n;
+        };
+        const last = painted();
+        const slider = a.querySelector('input');
+        slider.value = '0';
+        slider.dispatchEvent(new Event('input'));
+        return { last, first: painted(), frames: Number(slider.max) + 1,
+          label: a.querySelector('.pdem-anim-t').textContent };
+      }),
     };
   });
   const [kind, min] = expect.split(':');
@@ -104,13 +126,17 @@ for (const arg of pages) {
     problems.push(`unknown expectation '${expect}'`);
   }
   if (info.tables === 0) problems.push('no tables');
+  for (const a of info.animation)
+    if (a.frames < 2 || a.last < 1000 || a.first < 1000 || !a.label.startsWith('t = '))
+      problems.push(`the animation did not draw (${JSON.stringify(a)})`);
   const shot = join(shots, basename(file, '.html') === 'report' ? `${basename(resolve(file, '..'))}.png` : `${basename(file, '.html')}.png`);
   await page.screenshot({ path: shot, fullPage: true });
   await context.close();
   const ok = problems.length === 0;
   failed ||= !ok;
   console.log(JSON.stringify({ page: file, expect, ok, ms: Date.now() - started, screenshot: shot, problems,
-    charts: info.charts.length, sections: info.sections, pellets: info.pellets }));
+    charts: info.charts.length, sections: info.sections, pellets: info.pellets,
+    animation: info.animation }));
 }
 await browser.close();
 process.exit(failed ? 1 : 0);

@@ -132,6 +132,12 @@ long long write_frames(const fs::path& dir, const std::vector<double>& class_d,
         d, cls);
   }
   VtkSeries vtk(dir);
+  // Two earlier frames with the same pellets a little further up the deck (for the animation).
+  for (const double t : {28.0, 29.0}) {
+    Particles q = p;
+    for (auto& x : q.pos) x = x - deck.world(0.01 * (30.0 - t), 0.0, 0.0);
+    vtk.write_particles(t, q);
+  }
   vtk.write_particles(30.0, p);
   vtk.write_walls(30.0, walls);
   return static_cast<long long>(p.size());

@@ -197,6 +197,12 @@ TEST(ReportRun, RunPageHasEverySectionAndItsData) {
   EXPECT_NE(h.find("class=\"pdem-snapshot\""), std::string::npos);
   EXPECT_NE(h.find("12 × 8.8"), std::string::npos);                       // the sections table
   EXPECT_NE(h.find("class=\"pdem-screen-drawing\""), std::string::npos);  // screen.svg
+  // The animation: the fixture's three frames (28, 29, 30 s), its player after the body.
+  EXPECT_NE(h.find("class=\"pdem-anim\""), std::string::npos);
+  EXPECT_NE(h.find("{\"data\":"), std::string::npos);
+  for (const char* t : {"\"t\":28.0", "\"t\":29.0", "\"t\":30.0"})
+    EXPECT_NE(h.find(t), std::string::npos) << t;
+  EXPECT_NE(h.find("last 3 ParaView frames, t = 28–30 s"), std::string::npos);
   EXPECT_NE(h.find("Every pellet is accounted for."), std::string::npos);
   EXPECT_NE(h.find("hertz_mindlin_jkr, rolling resistance constant_torque"), std::string::npos);
   EXPECT_NE(h.find("<td>pellet – pellet</td>"), std::string::npos);  // the interactions table
@@ -215,7 +221,10 @@ TEST(ReportRun, WithoutTheLibrariesTheTablesStayAndTheCause) {
   const std::string h = slurp(dir / "report.html");
   EXPECT_NE(h.find("data-charts=\"unavailable\""), std::string::npos);
   EXPECT_NE(h.find("scripts/setup"), std::string::npos);
-  EXPECT_EQ(h.find("<script"), std::string::npos);
+  // No chart library and no chart boot; the animation's own player stays (it needs none).
+  EXPECT_EQ(h.find("vegaEmbed"), std::string::npos);
+  EXPECT_EQ(h.find("id=\"pdem-specs\""), std::string::npos);
+  EXPECT_NE(h.find("class=\"pdem-anim\""), std::string::npos);
   EXPECT_NE(h.find("Fines removal efficiency FRE"), std::string::npos);
 }
 
