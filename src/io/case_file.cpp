@@ -146,11 +146,13 @@ void apply_override(toml::table& root, const std::string& text) {
   set_path(root, text.substr(0, eq), std::move(*parsed.get("v")), where, 0);
 }
 
-// Tables merge key by key (the child wins); any other value of the child replaces the base's.
+// Tables ([a.b] sections) merge key by key (the child wins); any other value of the child,
+// an inline table ({ ... } on one line) included, replaces the base's: `return_rate = { value =
+// 0.14, spread = 0.03 }` is one figure, not a patch on the base's band.
 void merge_into(toml::table& base, const toml::table& child) {
   for (auto&& [k, v] : child) {
     toml::node* b = base.get(k.str());
-    if (b && b->is_table() && v.is_table())
+    if (b && b->is_table() && v.is_table() && !v.as_table()->is_inline())
       merge_into(*b->as_table(), *v.as_table());
     else
       base.insert_or_assign(k.str(), v);

@@ -195,6 +195,22 @@ TEST(RollerScreen, PlantFiguresAreReadAndChecked) {
   EXPECT_DOUBLE_EQ(chute->low, 45.0);
   EXPECT_DOUBLE_EQ(chute->high, 55.0);
   EXPECT_EQ(own.model.screen.plant.size(), 5u);  // the base's three and these two
+  // An inline table replaces the base's figure whole (its band goes with it); a section
+  // ([screen.feed.size_distribution]) changes only the keys it names.
+  const auto again = pdem::load_case(write("again.toml",
+                                           "return_rate = { value = 0.14, spread = 0.03 }\n"
+                                           "[screen.feed.size_distribution]\n"
+                                           "diameter_scale = 0.96\n"));
+  for (const auto& f : again.model.screen.plant)
+    if (f.key == "return_rate") {
+      EXPECT_DOUBLE_EQ(f.value, 0.14);
+      EXPECT_DOUBLE_EQ(f.low, 0.14 - 0.03);
+      EXPECT_DOUBLE_EQ(f.high, 0.14 + 0.03);
+      EXPECT_TRUE(f.note.empty()) << f.note;
+    }
+  const auto base = pdem::load_case(base_case().string());
+  ASSERT_EQ(again.model.classes.size(), base.model.classes.size());  // the curve kept, scaled
+  EXPECT_NEAR(again.model.classes[3].diameter, 0.96 * base.model.classes[3].diameter, 1e-12);
   try {
     pdem::load_case(write("empty.toml", "undersize_tph = { note = \"no figure\" }\n"));
     ADD_FAILURE() << "a figure without a value was accepted";
