@@ -26,3 +26,12 @@ foreach(kind unit validation regression)
     endif()
   endforeach()
 endforeach()
+
+# Every command of the README and the tutorial (their ```sh blocks), run in order on a scratch
+# folder: label "docs" (about 10 minutes; left out under the sanitizers).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME DocsCommands.ReadmeAndTutorial
+  COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/docs/run_doc_commands.py
+    --exe $<TARGET_FILE:pelletdem> --source ${PROJECT_SOURCE_DIR}
+    --work ${CMAKE_CURRENT_BINARY_DIR}/docs_commands README.md docs/tutorial.md)
+set_tests_properties(DocsCommands.ReadmeAndTutorial PROPERTIES LABELS docs TIMEOUT 2400)
