@@ -7,7 +7,8 @@ usage: read_vtk.py DIR [EXPECTED_JSON]   (default DIR/expected.json)
 exit status: 0 all checks pass, 1 some check failed (each one printed), 2 cannot run (no VTK,
 bad arguments).
 
-Needs python3-vtk9 (Debian); ParaView's vtkPVDReader is not in plain VTK, so the .pvd
+Needs VTK's Python modules (Debian: python3-paraview, which scripts/setup installs, or
+python3-vtk9, which conflicts with it); ParaView's vtkPVDReader is not in plain VTK, so the .pvd
 collections are read with xml.etree and every file they list with vtkXMLPolyDataReader.
 """
 import json
@@ -22,7 +23,7 @@ try:
                                           vtkStringOutputWindow)
     from vtkmodules.vtkIOXML import vtkXMLPolyDataReader
 except ImportError as e:
-    print(f"read_vtk.py: cannot import VTK ({e}); install the Debian package python3-vtk9 "
+    print(f"read_vtk.py: cannot import VTK ({e}); install the Debian package python3-paraview "
           "(scripts/setup does)", file=sys.stderr)
     sys.exit(2)
 

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // ParaView output (io/vtk_writer): three particle frames and three wall frames of every wall type
-// are read back with VTK's own XML reader (tests/regression/read_vtk.py, python3-vtk9) and
-// compared value by value with what was written; the same input gives the same bytes; the .pvd
+// are read back with VTK's own XML reader (tests/regression/read_vtk.py, VTK from python3-paraview)
+// and compared value by value with what was written; the same input gives the same bytes; the .pvd
 // collection is complete after every frame; wrong expectations make the reader check fail.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -53,7 +53,7 @@ json vec(const Vec3& v) {
 }
 
 // A Python that can import VTK: $PDEM_PYTHON, else python3 on PATH, else Debian's own (a pyenv
-// or venv python3 earlier on PATH does not see python3-vtk9). Empty when none can.
+// or venv python3 earlier on PATH does not see Debian's VTK). Empty when none can.
 std::string python_with_vtk(std::string& tried) {
   std::vector<std::string> candidates;
   if (const char* env = std::getenv("PDEM_PYTHON")) candidates.emplace_back(env);
@@ -73,7 +73,7 @@ int read_back(const fs::path& dir, const fs::path& expected, std::string& log) {
   const std::string py = python_with_vtk(tried);
   if (py.empty()) {
     log = "no Python can import VTK (tried" + tried +
-          "): install the Debian package python3-vtk9 (scripts/setup does), or point "
+          "): install the Debian package python3-paraview (scripts/setup does), or point "
           "PDEM_PYTHON at a python3 that has it";
     return -1;
   }
