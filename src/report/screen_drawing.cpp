@@ -192,8 +192,10 @@ std::string screen_drawing_svg(const Model& m, double width_px) {
             main.top + main.h + pad,
             inset_w,
             inset_h};
-  const Roll& a = sc.rolls[std::min<std::size_t>(4, sc.rolls.size() - 1)];
-  const Roll& b = sc.rolls[std::min<std::size_t>(5, sc.rolls.size() - 1)];
+  // The fifth gap, or the first on a short screen (a screen has at least two rolls).
+  const std::size_t ia = sc.rolls.size() > 6 ? 4 : 0;
+  const Roll& a = sc.rolls[ia];
+  const Roll& b = sc.rolls[std::min(ia + 1, sc.rolls.size() - 1)];
   // Centred on the gap, scaled so both rolls fit.
   const double gz1 = std::max(a.c.z, b.c.z) + a.r + 0.035,
                gz0 = std::min(a.c.z, b.c.z) - a.r - 0.03;

@@ -55,6 +55,20 @@ TEST(ScreenDrawing, LabelsComeFromTheBuiltScreen) {
   EXPECT_EQ(o.find("gap 8.8 mm"), std::string::npos);
 }
 
+TEST(ScreenDrawing, AShortScreenIsDrawnToo) {
+  // One gap per section: four rolls; the gap inset shows the first gap.
+  const auto c = pdem::load_case(
+      base_case(), {"screen.sections.undersize.length=0.09",
+                    "screen.sections.onsize_14.length=0.09", "screen.sections.onsize_18.length=0.1",
+                    "screen.feed.head_offset=0.0", "screen.feed.drop=0.05"});
+  ASSERT_EQ(c.model.screen.rolls, 4);
+  const std::string svg = pdem::report::screen_drawing_svg(c.model);
+  EXPECT_EQ(count(svg, "fill=\"#c8c8c8\""), 3u * 4u);
+  EXPECT_NE(svg.find("gap 8.8 mm"), std::string::npos);
+  EXPECT_EQ(svg.find("nan"), std::string::npos);
+  EXPECT_EQ(svg.find("inf"), std::string::npos);
+}
+
 TEST(ScreenDrawing, NoScreenNoDrawing) {
   const auto c = pdem::load_case((fs::path(PDEM_SOURCE_DIR) / "cases" / "roll_drop.toml").string());
   EXPECT_TRUE(pdem::report::screen_drawing_svg(c.model).empty());
