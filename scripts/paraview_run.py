@@ -216,6 +216,15 @@ def style_bar(bar, size):
     bar.RangeLabelFormat = "%.0f"
 
 
+def show_plain(source, view, colour):
+    """Shows `source` in one flat colour (no array colouring); returns its display."""
+    disp = Show(source, view)
+    ColorBy(disp, None)
+    disp.AmbientColor = list(colour)
+    disp.DiffuseColor = list(colour)
+    return disp
+
+
 def wall_display(view, walls, show_guides):
     """The walls in grey; the planes the camera looks through (normal along y) left out."""
     # Normals split at sharp edges: the rolls' end caps shade flat, as discs, not as spheres.
@@ -243,15 +252,8 @@ def wall_display(view, walls, show_guides):
     shown = part("walls_shown", -1.0, 0.5)
     if show_guides:  # see-through, so that they do not hide the deck
         guides = part("walls_facing_camera", 0.5, 2.0)
-        gdisp = Show(guides, view)
-        ColorBy(gdisp, None)
-        gdisp.DiffuseColor = list(WALL_GREY)
-        gdisp.AmbientColor = list(WALL_GREY)
-        gdisp.Opacity = 0.15
-    disp = Show(shown, view)
-    ColorBy(disp, None)
-    disp.AmbientColor = list(WALL_GREY)
-    disp.DiffuseColor = list(WALL_GREY)
+        show_plain(guides, view, WALL_GREY).Opacity = 0.15
+    disp = show_plain(shown, view, WALL_GREY)
     disp.Specular = 0.2
     # Outlines: the belt and the plates are flat rectangles seen edge-on from the side, which a
     # surface alone does not draw; their edges (and the rolls' rims) do.
@@ -261,11 +263,7 @@ def wall_display(view, walls, show_guides):
     edges.FeatureAngle = 45.0
     edges.NonManifoldEdges = 0
     edges.ManifoldEdges = 0
-    edisp = Show(edges, view)
-    ColorBy(edisp, None)
-    edisp.AmbientColor = list(WALL_EDGE)
-    edisp.DiffuseColor = list(WALL_EDGE)
-    edisp.LineWidth = 2.0
+    show_plain(edges, view, WALL_EDGE).LineWidth = 2.0
     return shown, disp
 
 
