@@ -21,7 +21,32 @@ std::string where(const Particles& p, std::size_t i) {
       p.vel[i].z);
 }
 
+// The first pair in contact that overlaps more than guard_overlap_fraction of the smaller
+// radius, or the pairs' count.
+long first_overdeep(const Model& m, const State& s) {
+  const Particles& p = s.p;
+  const double ov_frac = m.guard_overlap_fraction;
+  const PairList& pl = s.pairs;
+  const long np = static_cast<long>(pl.j.size());
+  if (ov_frac <= 0.0) return np;
+  long bad_pair = np;
+#pragma omp parallel for reduction(min : bad_pair) schedule(static) if (np > 4096)
+  for (long k = 0; k < np; ++k) {
+    if (pl.held[k] != Held::yes) continue;
+    const std::uint32_t i = pl.row[k], j = pl.j[k];
+    if ((p.flags[i] | p.flags[j]) & k_removed) continue;
+    const double d = norm(m.min_image(p.pos[j] - p.pos[i]));
+    const double overlap = p.radius[i] + p.radius[j] - d;
+    if (overlap > ov_frac * std::fmin(p.radius[i], p.radius[j]) && k < bad_pair) bad_pair = k;
+  }
+  return bad_pair;
+}
+
 }  // namespace
+
+bool any_pinched(const Model& m, const State& s) {
+  return first_overdeep(m, s) < static_cast<long>(s.pairs.j.size());
+}
 
 std::optional<std::string> check_guards(const Model& m, const State& s) {
   const Particles& p = s.p;
@@ -47,19 +72,9 @@ std::optional<std::string> check_guards(const Model& m, const State& s) {
   }
   // The first pair in contact that overlaps too deep.
   const double ov_frac = m.guard_overlap_fraction;
-  if (ov_frac <= 0.0) return std::nullopt;
   const PairList& pl = s.pairs;
   const long np = static_cast<long>(pl.j.size());
-  long bad_pair = np;
-#pragma omp parallel for reduction(min : bad_pair) schedule(static) if (np > 4096)
-  for (long k = 0; k < np; ++k) {
-    if (pl.held[k] != Held::yes) continue;
-    const std::uint32_t i = pl.row[k], j = pl.j[k];
-    if ((p.flags[i] | p.flags[j]) & k_removed) continue;
-    const double d = norm(m.min_image(p.pos[j] - p.pos[i]));
-    const double overlap = p.radius[i] + p.radius[j] - d;
-    if (overlap > ov_frac * std::fmin(p.radius[i], p.radius[j]) && k < bad_pair) bad_pair = k;
-  }
+  const long bad_pair = first_overdeep(m, s);
   if (bad_pair < np) {
     const auto k = static_cast<std::size_t>(bad_pair);
     const std::uint32_t i = pl.row[k], j = pl.j[k];
@@ -73,6 +88,48 @@ std::optional<std::string> check_guards(const Model& m, const State& s) {
         ov_frac);
   }
   return std::nullopt;
+}
+
+std::size_t crush_pinched(const Model& m, State& s) {
+  const double ov_frac = m.guard_overlap_fraction;
+  if (ov_frac <= 0.0) return 0;
+  Particles& p = s.p;
+  const PairList& pl = s.pairs;
+  const std::size_t before = s.crushed.size();
+  for (auto k = static_cast<std::size_t>(first_overdeep(m, s)); k < pl.j.size(); ++k) {
+    if (pl.held[k] != Held::yes) continue;
+    const std::uint32_t i = pl.row[k], j = pl.j[k];
+    if ((p.flags[i] | p.flags[j]) & k_removed) continue;
+    const double d = norm(m.min_image(p.pos[j] - p.pos[i]));
+    const double small = std::fmin(p.radius[i], p.radius[j]);
+    const double overlap = p.radius[i] + p.radius[j] - d;
+    if (!(overlap > ov_frac * small)) continue;
+    // The smaller one breaks first: both carry the same force, and a green pellet's crushing
+    // load grows as its diameter squared.
+    const bool i_breaks =
+        p.radius[i] < p.radius[j] || (p.radius[i] == p.radius[j] && p.id[i] > p.id[j]);
+    const std::uint32_t c = i_breaks ? i : j, o = i_breaks ? j : i;
+    if (p.flags[c] & k_fixed) continue;  // a kinematic particle is not crushed
+    s.crushed.push_back(CrushRecord{s.time, p.id[c], p.id[o], 2.0 * p.radius[c], 2.0 * p.radius[o],
+                                    p.mass[c], overlap / p.radius[c], p.pos[c], p.vel[c]});
+    s.balance.crushed += 1;
+    s.balance.crushed_kg += p.mass[c];
+    p.flags[c] |= k_removed;
+    mark_removed_body(s, c);
+    p.vel[c] = p.omega[c] = Vec3{};
+    p.force[c] = p.torque[c] = p.roll_spin[c] = Vec3{};
+    p.roll_load[c] = 0.0;
+    s.removed_pending += 1;
+  }
+  return s.crushed.size() - before;
+}
+
+std::string describe(const CrushRecord& c) {
+  return fmt::format(
+      "particle {} ({:.3g} mm) crushed at t = {:.6g} s at ({:.4g}, {:.4g}, {:.4g}) m: {:.2f} of "
+      "its radius into particle {} ({:.3g} mm), moving at {:.3g} m/s",
+      c.id, 1e3 * c.diameter, c.time, c.pos.x, c.pos.y, c.pos.z, c.overlap_fraction, c.partner_id,
+      1e3 * c.partner_diameter, norm(c.vel));
 }
 
 }  // namespace pdem

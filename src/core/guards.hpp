@@ -20,4 +20,18 @@ namespace pdem {
 // state as the step left it (a deferred half-kick does not matter at these thresholds).
 std::optional<std::string> check_guards(const Model& model, const State& state);
 
+// Removes as crushed the smaller particle (by radius, then the later inserted) of every pair in
+// contact that overlaps more than Model::guard_overlap_fraction of the smaller radius: a green
+// pellet pressed that far carries a Hertz force of twice its crushing load or more, so it would
+// have broken (docs/physics.md, "Pellets crushed in a nip"). Counts them in State::balance,
+// records each in State::crushed and returns how many it removed. Call after finish_step(); the
+// pairs are visited in list order, so the outcome is the same for every thread count.
+std::size_t crush_pinched(const Model& model, State& state);
+
+// Whether some pair is in contact deeper than the overlap limit (what crush_pinched() removes).
+bool any_pinched(const Model& model, const State& state);
+
+// One line on a crushed particle, for the console.
+std::string describe(const CrushRecord& c);
+
 }  // namespace pdem

@@ -79,6 +79,12 @@ struct Model {
   // one step, and two particles may overlap by at most this share of the smaller radius.
   double guard_step_fraction = 0.5;
   double guard_overlap_fraction = 0.75;
+  // What the overlap guard does: stop the run, or remove the smaller particle of the pair as
+  // crushed and go on (crush_pinched(), core/guards.hpp), stopping only when more than
+  // guard_crush_limit of the particles inserted (and more than ten) have been crushed.
+  enum class OverlapAction : std::uint8_t { stop, crush };
+  OverlapAction guard_overlap_action = OverlapAction::stop;
+  double guard_crush_limit = 0.001;
   std::uint64_t seed = 0;
   // Keep the force of every mesh contact (State::mesh_contact_force) for mesh_reactions(): set
   // by [output] mesh_forces_csv, or by a caller that reads the forces itself.

@@ -102,6 +102,19 @@ struct Balance {
   std::uint64_t lost = 0;  // left the domain
   double inserted_kg = 0.0;
   double lost_kg = 0.0;
+  std::uint64_t crushed = 0;  // removed as crushed (core/guards.hpp)
+  double crushed_kg = 0.0;
+};
+
+// A particle removed as crushed (crush_pinched(), core/guards.hpp): when, which, and the contact
+// that pressed it past the overlap limit.
+struct CrushRecord {
+  double time = 0.0;  // s
+  std::uint32_t id = 0, partner_id = 0;
+  double diameter = 0.0, partner_diameter = 0.0;  // m
+  double mass = 0.0;                              // kg
+  double overlap_fraction = 0.0;                  // of the crushed particle's radius
+  Vec3 pos, vel;                                  // m, m/s, as it was crushed
 };
 
 // The cell grid of the last rebuild (particles are sorted by it). Cells are boxes of
@@ -177,8 +190,9 @@ struct State {
   // rest (step.cpp).
   bool walls_fused = false;
   Balance balance;
-  std::size_t removed_pending = 0;  // flagged k_removed, dropped at the next rebuild
-  double rebuild_time = 0.0;        // s, time of the last rebuild (moving meshes trigger the next)
+  std::vector<CrushRecord> crushed;  // every particle removed as crushed, in order
+  std::size_t removed_pending = 0;   // flagged k_removed, dropped at the next rebuild
+  double rebuild_time = 0.0;         // s, time of the last rebuild (moving meshes trigger the next)
   CellGrid grid;
   std::vector<std::vector<Vec3>> mesh_vertices;  // (nmesh)(nv) posed at `time`
   // (nwc) where the model records mesh forces (Model::record_mesh_forces): the force each mesh

@@ -462,6 +462,21 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
   if (m.guard_overlap_fraction >= 1.0)
     sim.fail("guard_overlap_fraction", "must be below 1 (an overlap of the whole smaller radius)",
              "0.75 is the default; 0 turns the guard off");
+  // A screen's rolls are a nip for green pellets: there a pellet pressed past the limit is
+  // crushed (removed and counted) instead of stopping the run; elsewhere the run stops.
+  const std::string overlap_action = sim.string("guard_overlap_action", screen ? "crush" : "stop");
+  if (overlap_action == "crush")
+    m.guard_overlap_action = Model::OverlapAction::crush;
+  else if (overlap_action == "stop")
+    m.guard_overlap_action = Model::OverlapAction::stop;
+  else
+    sim.fail("guard_overlap_action", "unknown action \"" + overlap_action + "\"",
+             "use \"crush\" (remove the smaller pellet as crushed, the default on a screen) or "
+             "\"stop\" (stop the run, the default elsewhere)");
+  m.guard_crush_limit = sim.positive("guard_crush_limit", 0.001, true);
+  if (m.guard_crush_limit > 1.0)
+    sim.fail("guard_crush_limit", "is a share of the particles inserted, at most 1",
+             "0.001 (one in a thousand) is the default");
   sim.finish();
 
   // [domain] (a screen builds its own)

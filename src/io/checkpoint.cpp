@@ -24,7 +24,7 @@ namespace fs = std::filesystem;
 
 constexpr char k_magic[8] = {'P', 'D', 'E', 'M', 'C', 'K', 'P', 'T'};
 // Bumped whenever the layout below changes: an older file is then refused, not misread.
-constexpr std::uint32_t k_format = 2;
+constexpr std::uint32_t k_format = 3;
 constexpr const char* k_extension = ".pdck";
 
 constexpr std::uint64_t k_fnv_offset = 1469598103934665603ull;
@@ -186,6 +186,7 @@ void state_fields(IO& io, S& s) {
   io.pod(s.forces_preset);
   io.pod(s.walls_fused);
   io.pod(s.balance);
+  io.vec(s.crushed);
   io.pod(s.removed_pending);
   io.pod(s.rebuild_time);
   auto& g = s.grid;

@@ -206,15 +206,32 @@ nlohmann::json run_json(const Case& c, const State& s, const RunSummary& r, int 
                     {"interactions", inter}};
   }
   j["particles"] = in_domain;
-  j["balance"] = {{"inserted", s.balance.inserted},
-                  {"in_domain", in_domain},
-                  {"lost", s.balance.lost},
-                  {"collected", collected},
-                  {"inserted_kg", s.balance.inserted_kg},
-                  {"in_domain_kg", in_domain_kg},
-                  {"lost_kg", s.balance.lost_kg},
-                  {"collected_kg", collected_kg},
-                  {"exact", s.balance.inserted == in_domain + s.balance.lost + ncollected}};
+  j["balance"] = {
+      {"inserted", s.balance.inserted},
+      {"in_domain", in_domain},
+      {"lost", s.balance.lost},
+      {"collected", collected},
+      {"inserted_kg", s.balance.inserted_kg},
+      {"in_domain_kg", in_domain_kg},
+      {"lost_kg", s.balance.lost_kg},
+      {"collected_kg", collected_kg},
+      {"crushed", s.balance.crushed},
+      {"crushed_kg", s.balance.crushed_kg},
+      {"exact", s.balance.inserted == in_domain + s.balance.lost + ncollected + s.balance.crushed}};
+  nlohmann::json crushed = nlohmann::json::array();
+  for (const CrushRecord& cr : s.crushed)
+    crushed.push_back({{"time", cr.time},
+                       {"id", cr.id},
+                       {"diameter_mm", 1e3 * cr.diameter},
+                       {"mass_kg", cr.mass},
+                       {"position", {cr.pos.x, cr.pos.y, cr.pos.z}},
+                       {"speed", norm(cr.vel)},
+                       {"overlap_fraction", cr.overlap_fraction},
+                       {"partner_id", cr.partner_id},
+                       {"partner_diameter_mm", 1e3 * cr.partner_diameter}});
+  j["crushed"] = std::move(crushed);
+  j["guard_overlap_action"] =
+      m.guard_overlap_action == Model::OverlapAction::crush ? "crush" : "stop";
   nlohmann::json fac = nlohmann::json::array();
   for (std::size_t f = 0; f < m.factories.size(); ++f)
     fac.push_back({{"name", m.factories[f].name},
@@ -453,7 +470,25 @@ void run_steps(const Case& c, const RunOptions& opt, State& s, RunCounters& rc, 
   // particles as they were then (failure_particles.vtp, for ParaView) and the last checkpoint
   // named, instead of writing nonsense to its end.
   auto guard = [&] {
-    const std::optional<std::string> finding = check_guards(m, s);
+    std::optional<std::string> finding;
+    if (m.guard_overlap_action == Model::OverlapAction::crush && any_pinched(m, s)) {
+      finish_step(m, s);
+      const std::size_t before = s.crushed.size();
+      crush_pinched(m, s);
+      for (std::size_t k = before; k < s.crushed.size(); ++k)
+        if (k < 10)
+          fmt::print(stderr, "warning: {}{}\n", describe(s.crushed[k]),
+                     k == 9 ? " (further ones: run.json \"crushed\")" : "");
+      const double limit = m.guard_crush_limit * static_cast<double>(s.balance.inserted);
+      if (s.balance.crushed > 10 && static_cast<double>(s.balance.crushed) > limit)
+        finding = fmt::format(
+            "{} particles have been crushed of {} inserted, more than "
+            "simulation.guard_crush_limit = {:.3g} of them (the last: {}); a healthy run crushes "
+            "a pellet now and then in a nip, not a share of its feed (simulation.dt too large, "
+            "a material too soft for the loads, particles placed inside each other?)",
+            s.balance.crushed, s.balance.inserted, m.guard_crush_limit, describe(s.crushed.back()));
+    }
+    if (!finding) finding = check_guards(m, s);
     if (!finding) return;
     std::string saved;
     try {

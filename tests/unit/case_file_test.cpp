@@ -400,3 +400,23 @@ size_distribution = { classes_mm = [4.0], mass_fractions = [1.0] }
 }
 
 }  // namespace
+
+TEST(CaseFile, OverlapGuardCrushesOnAScreenAndStopsElsewhere) {
+  using Action = pdem::Model::OverlapAction;
+  EXPECT_EQ(pdem::load_case(write_case(k_base).string()).model.guard_overlap_action, Action::stop);
+  const auto crush = pdem::load_case(
+      write_case(k_base).string(),
+      {"simulation.guard_overlap_action=\"crush\"", "simulation.guard_crush_limit=0.01"});
+  EXPECT_EQ(crush.model.guard_overlap_action, Action::crush);
+  EXPECT_DOUBLE_EQ(crush.model.guard_crush_limit, 0.01);
+  const fs::path screen = fs::path(PDEM_SOURCE_DIR) / "cases" / "base_case.toml";
+  EXPECT_EQ(pdem::load_case(screen.string()).model.guard_overlap_action, Action::crush);
+  EXPECT_EQ(pdem::load_case(screen.string(), {"simulation.guard_overlap_action=\"stop\""})
+                .model.guard_overlap_action,
+            Action::stop);
+  const auto e = expect_error(k_base, {"simulation.guard_overlap_action=\"crumble\""});
+  EXPECT_EQ(e.key(), "simulation.guard_overlap_action");
+  EXPECT_NE(std::string(e.what()).find("\"crush\""), std::string::npos) << e.what();
+  EXPECT_EQ(expect_error(k_base, {"simulation.guard_crush_limit=2.0"}).key(),
+            "simulation.guard_crush_limit");
+}
