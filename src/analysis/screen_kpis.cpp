@@ -336,6 +336,25 @@ nlohmann::json screen_kpis(const std::filesystem::path& dir, std::string* warnin
         per_batch[name].push_back(v);
     }
   j["window"]["batches"] = batches;
+  {  // pellets crushed in a nip (run.json "crushed"): over the window, per screen, and in all
+    const double t0 = static_cast<double>(b0) * f.bin, t1 = static_cast<double>(f.nbin) * f.bin;
+    double kg = 0.0, kg_all = 0.0;
+    int count = 0, count_all = 0;
+    for (const auto& c : run.value("crushed", nlohmann::json::array())) {
+      const double t = c["time"].get<double>(), mass = c["mass_kg"].get<double>();
+      kg_all += mass;
+      count_all += 1;
+      if (t >= t0 && t < t1) {
+        kg += mass;
+        count += 1;
+      }
+    }
+    j["crushed"] = {{"count", count},
+                    {"kg", kg},
+                    {"tph", t1 > t0 ? kg * 1e-3 / ((t1 - t0) / 3600.0) * scale : 0.0},
+                    {"count_run", count_all},
+                    {"kg_run", kg_all}};
+  }
   const double sector = sc["sector_factor"];
   nlohmann::json screen = nlohmann::json::object(), plant = nlohmann::json::object(),
                  ci = nlohmann::json::object();

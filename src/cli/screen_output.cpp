@@ -105,6 +105,14 @@ int report_screen_kpis(const std::filesystem::path& dir) {
                  f["verdict"].get<std::string>());
     }
   }
+  if (k.contains("crushed") && k["crushed"]["count_run"].get<int>() > 0) {
+    const auto& c = k["crushed"];
+    fmt::print(
+        "crushed in the nips: {} pellets in the window ({:.3g} t/h per screen), {} in the run "
+        "({:.3g} kg simulated; run.json \"crushed\")\n",
+        c["count"].get<int>(), c["tph"].get<double>(), c["count_run"].get<int>(),
+        c["kg_run"].get<double>());
+  }
   fmt::print("sector (x{}): on-size {:.4g} t/h, product lost {:.4g} t/h -> {}/kpis.json\n",
              k["sector_factor"].get<double>(), k["sector"]["onsize_tph"].get<double>(),
              k["sector"]["total_loss_tph"].get<double>(), dir.string());

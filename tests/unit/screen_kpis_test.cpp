@@ -25,7 +25,8 @@ const Split k_under{0.9, 0.05, 0.0}, k_on14{0.1, 0.5, 0.0}, k_on18{0.0, 0.4, 0.3
 // A 0.3 m slice of a 1.8 m screen fed 1 kg/s (10 % fines of 6 mm, 80 % product of 12 mm,
 // 10 % coarse of 20 mm) for 20 s; nothing leaves for the first 5 s, then every 0.5 s bin
 // carries the splits above, times (1 + wobble(b)).
-fs::path make_run(const std::string& name, double wobble, const std::string& plant = "") {
+fs::path make_run(const std::string& name, double wobble, const std::string& plant = "",
+                  const std::string& top = "") {
   const fs::path dir = fs::temp_directory_path() / "pdem_kpis" / name;
   fs::remove_all(dir);
   fs::create_directories(dir);
@@ -35,7 +36,8 @@ fs::path make_run(const std::string& name, double wobble, const std::string& pla
     "streams": [{"sink": "spill", "kind": "spill"}, {"sink": "undersize", "kind": "undersize"},
                 {"sink": "onsize_14", "kind": "onsize"}, {"sink": "onsize_18", "kind": "onsize"},
                 {"sink": "oversize", "kind": "oversize"}])"
-                                  << (plant.empty() ? "" : ", \"plant\": " + plant) << "}}";
+                                  << (plant.empty() ? "" : ", \"plant\": " + plant) << "}" << top
+                                  << "}";
   std::ofstream(dir / "classes.csv")
       << "factory,class,diameter_mm,lower_mm,upper_mm,target_mass_fraction,inserted_count,"
          "inserted_kg,inserted_mass_fraction\n"
@@ -233,3 +235,20 @@ TEST(ScreenKpis, PlantFiguresBesideTheRuns) {
 }
 
 }  // namespace
+
+TEST(ScreenKpis, PelletsCrushedInTheWindowPerScreen) {
+  // Crushed at 2 s (before the window, which starts at 5 s), 10 s and 15 s.
+  const auto dir = make_run("crushed", 0.0, "",
+                            R"(, "crushed": [{"time": 2.0, "mass_kg": 0.004},
+                               {"time": 10.0, "mass_kg": 0.001}, {"time": 15.0, "mass_kg": 0.002}])");
+  const auto k = pdem::screen_kpis(dir);
+  const auto& c = k["crushed"];
+  EXPECT_EQ(c["count"].get<int>(), 2);
+  EXPECT_EQ(c["count_run"].get<int>(), 3);
+  EXPECT_NEAR(c["kg"].get<double>(), 0.003, 1e-15);
+  EXPECT_NEAR(c["kg_run"].get<double>(), 0.007, 1e-15);
+  // 3 g over the 15 s window of a 0.3 m slice of a 1.8 m screen: t/h per screen.
+  EXPECT_NEAR(c["tph"].get<double>(), 0.003e-3 / (15.0 / 3600.0) * 6.0, 1e-12);
+  // A run without crushed pellets reports none.
+  EXPECT_EQ(pdem::screen_kpis(make_run("none_crushed", 0.0))["crushed"]["count_run"].get<int>(), 0);
+}
