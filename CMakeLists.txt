@@ -80,7 +80,7 @@ if(PDEM_WITH_MPI)
 endif()
 
 add_executable(pelletdem src/cli/main.cpp src/cli/doe_command.cpp src/cli/screen_output.cpp
-  src/cli/study_command.cpp src/cli/calibrate_command.cpp)
+  src/cli/study_command.cpp src/cli/calibrate_command.cpp src/cli/bed_command.cpp)
 target_link_libraries(pelletdem PRIVATE pelletdem_lib CLI11::CLI11 NLopt::nlopt)
 # The calibration rigs' case files and the laboratory values, by default from the source tree.
 target_compile_definitions(pelletdem PRIVATE PDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <filesystem>
 
+#include "cli/bed_command.hpp"
 #include "cli/calibrate_command.hpp"
 #include "cli/cli_checks.hpp"
 #include "cli/doe_command.hpp"
@@ -77,10 +78,12 @@ int main(int argc, char** argv) {
   const auto doe = pdem::add_doe_commands(app);
   const auto study = pdem::add_study_commands(app);  // doe plan/run/collect, optimize, compare
   const auto calibrate = pdem::add_calibrate_command(app);
+  const auto bed = pdem::add_bed_command(app);
 
   if (const int rc = pdem::cli::parse(app, argc, argv); rc >= 0) return rc;
   if (study->parsed()) return study->run();
   if (calibrate->parsed()) return calibrate->run();
+  if (bed->parsed()) return bed->run();
   if (doe->parsed()) return doe->run();
   if (report->parsed()) {
     try {
