@@ -10,17 +10,14 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <vector>
+
+#include "support/cli.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 // 2 000 pellets of 8-16 mm on a jittered lattice in a 0.14 m x 0.14 m box, falling and settling.
 std::string settling_case() {
@@ -87,6 +84,37 @@ particles_interval = 0.05
   return t;
 }
 
+// Pairs of spheres that overlap in the particle CSV's last snapshot (columns t, id, x, y, z,
+// ..., radius last).
+int contacts_at_the_end(const std::string& csv) {
+  std::istringstream in(csv);
+  std::string line;
+  std::getline(in, line);  // header
+  struct Sphere {
+    double t, x, y, z, r;
+  };
+  std::vector<Sphere> all;
+  while (std::getline(in, line)) {
+    std::vector<double> v;
+    std::istringstream ls(line);
+    for (std::string cell; std::getline(ls, cell, ',');)
+      v.push_back(std::strtod(cell.c_str(), nullptr));  // (stod refuses subnormal values)
+    all.push_back({v.front(), v[2], v[3], v[4], v.back()});
+  }
+  const double t_last = all.empty() ? 0.0 : all.back().t;
+  std::vector<Sphere> last;
+  for (const Sphere& s : all)
+    if (s.t == t_last) last.push_back(s);
+  int contacts = 0;
+  for (std::size_t i = 0; i < last.size(); ++i)
+    for (std::size_t j = i + 1; j < last.size(); ++j) {
+      const double dx = last[i].x - last[j].x, dy = last[i].y - last[j].y,
+                   dz = last[i].z - last[j].z, rr = last[i].r + last[j].r;
+      if (dx * dx + dy * dy + dz * dz < rr * rr) ++contacts;
+    }
+  return contacts;
+}
+
 TEST(Determinism, SettlingBedIsBitIdenticalAcrossThreadCounts) {
   const fs::path dir = fs::temp_directory_path() / "pdem_determinism";
   fs::remove_all(dir);
@@ -101,13 +129,16 @@ TEST(Determinism, SettlingBedIsBitIdenticalAcrossThreadCounts) {
         fmt::format("OMP_WAIT_POLICY=passive {} run {} --out {} --threads {} -q", PDEM_EXE,
                     case_path.string(), out.string(), threads);
     ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
-    const std::string csv = slurp(out / "particles.csv");
+    const std::string csv = pdem::test::read_text(out / "particles.csv");
     ASSERT_GT(csv.size(), 100000u);
     if (ref.empty()) {
       ref = csv;
-      // The bed must really have interacted: particles came to rest in contact.
-      const std::string run = slurp(out / "run.json");
+      // The bed must really have interacted: at the last snapshot the 2 000 pellets (none of
+      // which touches another at the start: lattice spacing 17.2 mm, diameters below 16 mm)
+      // are in more contacts than there are pellets.
+      const std::string run = pdem::test::read_text(out / "run.json");
       EXPECT_NE(run.find("\"in_domain\": 2000"), std::string::npos) << run;
+      EXPECT_GT(contacts_at_the_end(csv), 2000) << "contacts at the last snapshot";
     } else {
       EXPECT_TRUE(csv == ref) << "particle CSV differs between 1 and " << threads << " threads";
     }

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "support/cli.hpp"
 #include "support/report_fixtures.hpp"
 
 namespace {
@@ -21,13 +22,6 @@ namespace fs = std::filesystem;
 int sh(const std::string& cmd) {
   const int rc = std::system(cmd.c_str());
   return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 // Why the browser check cannot run here ("" when it can).
@@ -59,12 +53,13 @@ TEST(ReportBrowser, RunAndStudyPagesRenderInChromium) {
   for (const fs::path& d : {run, study, study / "runs" / "run_1", calibration})
     ASSERT_EQ(sh(fmt::format("\"{}\" report \"{}\" >> \"{}\" 2>&1", exe, d.string(), log.string())),
               0)
-        << slurp(log);
+        << pdem::test::read_text(log);
   ASSERT_EQ(sh(fmt::format("PDEM_JS_DIR=/nonexistent \"{}\" report \"{}\" >> \"{}\" 2>&1", exe,
                            tables.string(), log.string())),
             0)
-      << slurp(log);
-  EXPECT_NE(slurp(log).find("tables only"), std::string::npos) << slurp(log);
+      << pdem::test::read_text(log);
+  EXPECT_NE(pdem::test::read_text(log).find("tables only"), std::string::npos)
+      << pdem::test::read_text(log);
 
   const fs::path shots = root / "screenshots";
   const fs::path out = root / "check.log";
@@ -76,7 +71,7 @@ TEST(ReportBrowser, RunAndStudyPagesRenderInChromium) {
       PDEM_SOURCE_DIR, shots.string(), run.string(), study.string(), tables.string(),
       (study / "runs" / "run_1").string(), calibration.string(), out.string());
   const int rc = sh(cmd);
-  const std::string report = slurp(out);
+  const std::string report = pdem::test::read_text(out);
   EXPECT_EQ(rc, 0) << report;
   EXPECT_EQ(std::count(report.begin(), report.end(), '\n'), 5) << report;
   for (const char* shot :

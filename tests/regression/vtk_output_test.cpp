@@ -21,19 +21,13 @@
 #include <vector>
 
 #include "io/vtk_writer.hpp"
+#include "support/cli.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
 using pdem::Vec3;
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 std::string sh_quote(const std::string& s) {
   std::string out = "'";
@@ -83,7 +77,7 @@ int read_back(const fs::path& dir, const fs::path& expected, std::string& log) {
                   sh_quote((fs::path(PDEM_SOURCE_DIR) / "tests/regression/read_vtk.py").string()),
                   sh_quote(dir.string()), sh_quote(expected.string()), sh_quote(out.string()));
   const int rc = std::system(cmd.c_str());
-  log = cmd + "\n" + slurp(out);
+  log = cmd + "\n" + pdem::test::read_text(out);
   return rc;
 }
 
@@ -387,7 +381,8 @@ TEST(VtkOutput, SameInputGivesSameBytes) {
   for (const auto& e : fs::recursive_directory_iterator(b)) nb += e.is_regular_file();
   ASSERT_EQ(files.size(), 6u + 2u + 4u);  // 6 frames, 2 empty frames, 4 .pvd
   EXPECT_EQ(nb, files.size());
-  for (const fs::path& f : files) EXPECT_TRUE(slurp(a / f) == slurp(b / f)) << f << " differs";
+  for (const fs::path& f : files)
+    EXPECT_TRUE(pdem::test::read_text(a / f) == pdem::test::read_text(b / f)) << f << " differs";
 }
 
 TEST(VtkOutput, CollectionIsCompleteAfterEveryFrame) {
@@ -395,7 +390,7 @@ TEST(VtkOutput, CollectionIsCompleteAfterEveryFrame) {
   pdem::VtkSeries vtk(dir);
   for (int f = 0; f < 4; ++f) {
     vtk.write_particles(0.1 * f, make_particles(20, f));
-    const std::string pvd = slurp(dir / "particles.pvd");
+    const std::string pvd = pdem::test::read_text(dir / "particles.pvd");
     std::size_t n = 0;
     for (auto at = pvd.find("<DataSet"); at != std::string::npos; at = pvd.find("<DataSet", at + 1))
       ++n;
@@ -407,7 +402,7 @@ TEST(VtkOutput, CollectionIsCompleteAfterEveryFrame) {
       EXPECT_NE(e.path().extension(), ".tmp") << e.path();
   }
   // Times are written so that they read back as the same doubles.
-  const std::string pvd = slurp(dir / "particles.pvd");
+  const std::string pvd = pdem::test::read_text(dir / "particles.pvd");
   EXPECT_NE(pvd.find("timestep=\"0.1\""), std::string::npos) << pvd;
   EXPECT_NE(pvd.find("timestep=\"0.30000000000000004\""), std::string::npos) << pvd;
 }

@@ -34,8 +34,9 @@ inline std::filesystem::path write_test_file(const std::string& name, const std:
   return dir / name;
 }
 
+// The file's bytes.
 inline std::string read_text(const std::filesystem::path& p) {
-  std::ifstream in(p);
+  std::ifstream in(p, std::ios::binary);
   std::stringstream s;
   s << in.rdbuf();
   return s.str();

@@ -6,6 +6,7 @@
 // without cohesion, seeds that need the closed form.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -94,16 +95,16 @@ Model crowd_model(std::vector<Material> extra = {}) {
 // f(kernel, normal, rolling, seed) for every block kernel this CPU runs and every model
 // combination, seeds counting up from seed0; returns the number of kernels.
 template <class F>
-int for_every_kernel_and_model(std::uint32_t seed0, F f) {
+std::vector<PairKernel> for_every_kernel_and_model(std::uint32_t seed0, F f) {
   const NormalModel normals[] = {NormalModel::hertz_mindlin, NormalModel::jkr,
                                  NormalModel::hysteretic_spring, NormalModel::linear_cohesion};
   const RollingModel rollings[] = {RollingModel::none, RollingModel::constant_torque,
                                    RollingModel::rvd, RollingModel::epsd};
-  int kernels = 0;
+  std::vector<PairKernel> kernels;
   for (PairKernel kernel :
        {PairKernel::block_baseline, PairKernel::block_x86_64_v3, PairKernel::block_x86_64_v4}) {
     if (!pair_kernel_supported(kernel)) continue;
-    ++kernels;
+    kernels.push_back(kernel);
     std::uint32_t seed = seed0;
     for (NormalModel nm : normals)
       for (RollingModel rm : rollings) {
@@ -265,7 +266,7 @@ Coverage compare(NormalModel nm, RollingModel rm, bool periodic, std::uint32_t s
 }
 
 TEST(PairBlock, SameBitsAsTheScalarLawForEveryModel) {
-  const int kernels = for_every_kernel_and_model(
+  const std::vector<PairKernel> kernels = for_every_kernel_and_model(
       1, [](PairKernel kernel, NormalModel nm, RollingModel rm, std::uint32_t seed) {
         const Coverage cov = compare(nm, rm, seed % 2 == 0, seed, kernel);
         EXPECT_EQ(cov.mismatches, 0);
@@ -274,8 +275,10 @@ TEST(PairBlock, SameBitsAsTheScalarLawForEveryModel) {
           EXPECT_GT(cov.pulling, 20);
         }
       });
-  EXPECT_GE(kernels, 1);
-  std::printf("kernels compared with the scalar law: %d; the run uses %s\n", kernels,
+  // The kernel every run uses on this machine is among those compared.
+  EXPECT_NE(std::find(kernels.begin(), kernels.end(), best_pair_kernel()), kernels.end())
+      << pair_kernel_name(best_pair_kernel());
+  std::printf("kernels compared with the scalar law: %zu; the run uses %s\n", kernels.size(),
               pair_kernel_name(PairKernel::block));
 }
 
@@ -365,13 +368,14 @@ WallCoverage compare_walls(NormalModel nm, RollingModel rm, std::uint32_t seed, 
 }
 
 TEST(PairBlock, WallsSameBitsAsTheScalarLawForEveryModel) {
-  const int kernels = for_every_kernel_and_model(
+  const std::vector<PairKernel> kernels = for_every_kernel_and_model(
       100, [](PairKernel kernel, NormalModel nm, RollingModel rm, std::uint32_t seed) {
         const WallCoverage cov = compare_walls(nm, rm, seed, kernel);
         EXPECT_EQ(cov.mismatches, 0);
         EXPECT_GT(cov.contacts, 100);
       });
-  EXPECT_GE(kernels, 1);
+  EXPECT_NE(std::find(kernels.begin(), kernels.end(), best_pair_kernel()), kernels.end())
+      << pair_kernel_name(best_pair_kernel());
 }
 
 // The threads' shares (thread_share()): every particle in exactly one, in whole chunks and in

@@ -16,6 +16,7 @@
 #include "report/html.hpp"
 #include "report/snapshot.hpp"
 #include "report/vtp.hpp"
+#include "support/cli.hpp"
 #include "support/report_fixtures.hpp"
 
 namespace {
@@ -25,13 +26,6 @@ using namespace pdem::report;
 
 fs::path temp(const std::string& name) {
   return fs::temp_directory_path() / "pdem_report_unit" / name;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 std::size_t count(const std::string& s, const std::string& what) {
@@ -165,7 +159,7 @@ TEST(ReportRun, RunPageHasEverySectionAndItsData) {
   EXPECT_EQ(r.kind, "run");
   // Against the plant, flows, partition, passing along the deck, the bed, stream sizes.
   EXPECT_EQ(r.charts, 6u);
-  const std::string h = slurp(dir / "report.html");
+  const std::string h = pdem::test::read_text(dir / "report.html");
   for (const char* id : {"case", "plant", "flows", "partition", "deck", "sizes", "indices",
                          "balance", "runtime", "picture"})
     EXPECT_NE(h.find(std::string("<h2 id=\"") + id + "\">"), std::string::npos) << id;
@@ -218,7 +212,7 @@ TEST(ReportRun, WithoutTheLibrariesTheTablesStayAndTheCause) {
   const ScopedEnv env("PDEM_JS_DIR", (dir / "no_such_folder").string());
   const auto r = pdem::write_report(dir);
   EXPECT_FALSE(r.charts_drawn);
-  const std::string h = slurp(dir / "report.html");
+  const std::string h = pdem::test::read_text(dir / "report.html");
   EXPECT_NE(h.find("data-charts=\"unavailable\""), std::string::npos);
   EXPECT_NE(h.find("scripts/setup"), std::string::npos);
   // No chart library and no chart boot; the animation's own player stays (it needs none).
@@ -234,7 +228,7 @@ TEST(ReportStudy, StudyPageHasDesignAnalysesOptimumAndComparison) {
   EXPECT_EQ(r.kind, "study");
   EXPECT_EQ(r.charts, 13u);  // per response: Pareto, normal, half-normal, main, interactions,
   // cube; the comparison
-  const std::string h = slurp(dir / "report.html");
+  const std::string h = pdem::test::read_text(dir / "report.html");
   for (const char* id : {"design", "response-0", "response-1", "across", "optimum", "compare"})
     EXPECT_NE(h.find(std::string("<h2 id=\"") + id + "\">"), std::string::npos) << id;
   EXPECT_NE(h.find("Response: fre"), std::string::npos);  // analyses in folder order
@@ -255,7 +249,7 @@ TEST(ReportCalibration, RigsTableAndAChartPerRig) {
   const auto r = pdem::write_report(dir);
   EXPECT_EQ(r.kind, "calibration");
   EXPECT_EQ(r.charts, 4u);  // pile profile, the drum, force-deformation, bench profile
-  const std::string h = slurp(dir / "report.html");
+  const std::string h = pdem::test::read_text(dir / "report.html");
   for (const char* id : {"rigs", "pile", "mill", "compression", "bench"})
     EXPECT_NE(h.find(std::string("<h2 id=\"") + id + "\">"), std::string::npos) << id;
   EXPECT_NE(h.find("<a href=\"angle_of_repose_hertz_mindlin/report.html\">"), std::string::npos);
@@ -274,7 +268,7 @@ TEST(ReportStudy, AMinimalRunAndAnEmptyFolder) {
   const auto r = pdem::write_report(dir / "runs" / "run_1");
   EXPECT_EQ(r.kind, "run");
   EXPECT_EQ(r.charts, 0u);
-  const std::string h = slurp(r.file);
+  const std::string h = pdem::test::read_text(r.file);
   EXPECT_NE(h.find("No picture: no particle frames"), std::string::npos);
   fs::create_directories(dir / "empty");
   EXPECT_THROW(pdem::write_report(dir / "empty"), std::runtime_error);

@@ -231,14 +231,22 @@ box_max = [0.2, 0.2, -0.3]
   for (std::size_t k = 0; k < classes.size(); ++k)
     worst = std::max(worst, std::fabs(fs.class_kg[k] - classes[k].mass_fraction * fs.inserted_kg));
   EXPECT_LT(worst, 0.005 * fs.inserted_kg) << "worst class deviation " << worst << " kg";
-  // The curve itself (plant feed): 87.4 % passes 16 mm, 38.8 % passes 12.5 mm, cut to 5.9-20 mm.
-  double below16 = 0.0, below125 = 0.0;
-  for (std::size_t k = 0; k < classes.size(); ++k) {
-    if (classes[k].upper <= 0.016 + 1e-9) below16 += fs.class_kg[k];
-    if (classes[k].upper <= 0.0125 + 1e-9) below125 += fs.class_kg[k];
+  // The curve itself (plant feed): 87.4 % passes 16 mm, 38.8 % passes 12.5 mm, cut to 5.9-20 mm
+  // and renormalised. The curve passes 0.6 % at 5 mm and 1.0 % at 6.3 mm, so whatever monotone
+  // interpolation reads it, P(5.9 mm) lies between them and the cut curve passes
+  // (P(d) - P(5.9)) / (100 - P(5.9)) at d. The mass inserted in the classes wholly below d, and
+  // that plus the class holding d, must bracket it (within the sampling's 0.5 %).
+  for (const auto& [d, passing] : {std::pair{0.016, 87.4}, std::pair{0.0125, 38.8}}) {
+    double below = 0.0, holding = 0.0;
+    for (std::size_t k = 0; k < classes.size(); ++k) {
+      if (classes[k].upper <= d) below += fs.class_kg[k];
+      if (classes[k].lower < d && classes[k].upper > d) holding = fs.class_kg[k];
+    }
+    const double lo = (passing - 1.0) / (100.0 - 1.0), hi = (passing - 0.6) / (100.0 - 0.6);
+    EXPECT_LE(below / fs.inserted_kg, hi + 0.005) << "passing " << d;
+    EXPECT_GE((below + holding) / fs.inserted_kg, lo - 0.005) << "passing " << d;
+    EXPECT_GT(holding, 0.0) << "a class holds " << d;
   }
-  (void)below16;
-  (void)below125;
   // Exact balance in count and mass.
   std::uint64_t in_domain = 0;
   double in_kg = 0.0;
