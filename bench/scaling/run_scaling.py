@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 # SPDX-License-Identifier: Apache-2.0
-"""Cost per step against the number of particles, at 1 and 2 threads (bench/RESULTS.md).
+"""Cost per step against the number of particles, at 1 and 2 threads (bench/RESULTS.md; its history in bench/history/).
 
 Two scans:
   bed     bench_settled_bed over N (default 1e4 .. 4e5): a settled bed of the plant distribution in
@@ -15,18 +15,18 @@ Two scans:
           filling from empty for the same time: in each 1 s window every slice carries the
           same flow and N in proportion to its width, so the cost per particle-step against
           the narrowest slice's in the same window is the screen's cost against N (the full
-          1.8 m case costs as the 1.8 m slice: bench/RESULTS.md, session 15). With
+          1.8 m case costs as the 1.8 m slice: bench/history/2026-12-12_to_2026-12-24.md, session 15). With
           --widths-paired the widths run at once, taking turns (SIGSTOP/SIGCONT) in which the
           one furthest behind in simulated time runs alone on its threads: the same window of
           every width then falls in the same minutes, so a shared machine's slow and fast
-          minutes fall on all widths alike (bench/RESULTS.md, session 17).
+          minutes fall on all widths alike (bench/history/2026-12-12_to_2026-12-24.md, session 17).
 
   snapshots  (not in the default scans) the same slices from a snapshot of each at
           --snap-time s (a particle CSV turned into a case of [[particle]] entries, made once
           and kept in --snap-cache), each timed over --snap-window s in rounds that take every
           width once: minutes instead of the widths scan's quarter hour, for comparing builds
           at the screen's largest N. The snapshot starts without contact memory and with the
-          feed's fall empty; the first 0.05 s bin is left out (bench/RESULTS.md, session 18).
+          feed's fall empty; the first 0.05 s bin is left out (bench/history/2026-12-12_to_2026-12-24.md, session 18).
 
     python3 bench/scaling/run_scaling.py                      # both scans, defaults below
     python3 bench/scaling/run_scaling.py --bed-n 10000,40000 --screen-width 0.3 --screen-time 4
