@@ -82,6 +82,83 @@ double sphere_slab_volume(double zc, double r, double a, double b) {
   return M_PI * (prim(hi) - prim(lo));
 }
 
+namespace {
+
+// Area of the disc (radius rho, centre 0) left of x = X and below y = Y: the integral over x of
+// the disc's chord below Y, in closed form (G: the integral of sqrt(rho^2 - x^2)).
+double disc_quadrant_area(double rho, double X, double Y) {
+  if (X <= -rho || Y <= -rho) return 0.0;
+  const double xc = std::min(X, rho);
+  auto g = [rho](double x) {
+    const double t = std::clamp(x / rho, -1.0, 1.0);
+    return 0.5 * (x * rho * std::sqrt(std::max(0.0, 1.0 - t * t)) + rho * rho * std::asin(t));
+  };
+  // Integral over [a, b] clipped to [-rho, xc] of (k s(x) + c), s the half chord.
+  auto part = [&](double a, double b, double k, double c) {
+    a = std::max(a, -rho);
+    b = std::min(b, xc);
+    return b > a ? k * (g(b) - g(a)) + c * (b - a) : 0.0;
+  };
+  if (Y >= rho) return part(-rho, rho, 2.0, 0.0);
+  const double xy = std::sqrt(std::max(0.0, rho * rho - Y * Y));
+  if (Y >= 0.0)  // the full chord where it lies below Y, else from -s(x) to Y
+    return part(-rho, -xy, 2.0, 0.0) + part(-xy, xy, 1.0, Y) + part(xy, rho, 2.0, 0.0);
+  return part(-xy, xy, 1.0, Y);  // only where the disc reaches below Y < 0
+}
+
+}  // namespace
+
+double disc_rectangle_area(double rho, double x0, double x1, double y0, double y1) {
+  if (!(rho > 0.0) || !(x1 > x0) || !(y1 > y0)) return 0.0;
+  const double a = disc_quadrant_area(rho, x1, y1) - disc_quadrant_area(rho, x0, y1) -
+                   disc_quadrant_area(rho, x1, y0) + disc_quadrant_area(rho, x0, y0);
+  return std::max(0.0, a);
+}
+
+double sphere_box_volume(const Vec3& c, double r, const Vec3& lo, const Vec3& hi) {
+  const double za = std::max(lo.z, c.z - r), zb = std::min(hi.z, c.z + r);
+  if (!(zb > za)) return 0.0;
+  const double x0 = lo.x - c.x, x1 = hi.x - c.x, y0 = lo.y - c.y, y1 = hi.y - c.y;
+  if (x1 <= -r || x0 >= r || y1 <= -r || y0 >= r) return 0.0;
+  if (x0 <= -r && x1 >= r && y0 <= -r && y1 >= r) return sphere_slab_volume(c.z, r, lo.z, hi.z);
+  // The cross-section's area is smooth in height between the heights where its radius equals
+  // the distance to a side or a corner: split there, 8-point Gauss-Legendre on each piece.
+  std::vector<double> cuts{za - c.z, zb - c.z};
+  auto cut_at = [&](double e) {
+    if (e > 0.0 && e < r) {
+      const double u = std::sqrt(r * r - e * e);
+      for (const double v : {-u, u})
+        if (v > cuts[0] && v < cuts[1]) cuts.push_back(v);
+    }
+  };
+  for (const double e : {x0, x1, y0, y1}) cut_at(std::fabs(e));
+  for (const double ex : {x0, x1})
+    for (const double ey : {y0, y1}) cut_at(std::hypot(ex, ey));
+  std::sort(cuts.begin(), cuts.end());
+  // At a piece's ends the area goes as (distance)^(3/2), which Gauss-Legendre resolves slowly:
+  // u = a + (b - a)(3t^2 - 2t^3) makes the integrand analytic in t.
+  static constexpr double k_node[8] = {0.0950125098376374, 0.2816035507792589, 0.4580167776572274,
+                                       0.6178762444026438, 0.7554044083550030, 0.8656312023878318,
+                                       0.9445750230732326, 0.9894009349916499};
+  static constexpr double k_weight[8] = {0.1894506104550685, 0.1826034150449236, 0.1691565193950025,
+                                         0.1495959888165767, 0.1246289712555339, 0.0951585116824928,
+                                         0.0622535239386479, 0.0271524594117541};
+  double v = 0.0;
+  for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
+    const double a = cuts[k], len = cuts[k + 1] - cuts[k];
+    if (!(len > 0.0)) continue;
+    for (int q = 0; q < 8; ++q)
+      for (const double sgn : {-1.0, 1.0}) {
+        const double t = 0.5 * (1.0 + sgn * k_node[q]);
+        const double u = a + len * t * t * (3.0 - 2.0 * t);
+        const double rho = std::sqrt(std::max(0.0, r * r - u * u));
+        v += 0.5 * k_weight[q] * len * 6.0 * t * (1.0 - t) *
+             disc_rectangle_area(rho, x0, x1, y0, y1);
+      }
+  }
+  return v;
+}
+
 double kozeny_carman_permeability(double eps, double d, const BedOptions& o) {
   if (!(eps > 0.0) || !(d > 0.0)) return 0.0;
   if (eps >= 1.0) return std::numeric_limits<double>::infinity();
@@ -123,14 +200,16 @@ BedAnalysis analyse_bed(std::span<const Vec3> centres, std::span<const double> r
   for (std::size_t i = 0; i < centres.size(); ++i) {
     const Vec3& c = centres[i];
     const double r = radii[i];
-    if (!(r > 0.0) || c.x < lo.x || c.x >= hi.x || c.y < lo.y || c.y >= hi.y) continue;
+    if (!(r > 0.0) || c.x + r <= lo.x || c.x - r >= hi.x || c.y + r <= lo.y || c.y - r >= hi.y)
+      continue;
     if (c.z + r <= lo.z || c.z - r >= hi.z) continue;
     const double d = 2.0 * r;
     double v_in = 0.0;
     // Only the layers the sphere reaches.
     const auto k0 = static_cast<std::size_t>(std::max(0.0, std::floor((c.z - r - lo.z) / o.slab)));
     for (std::size_t k = k0; k < nlayer && bed.layers[k].z_low < c.z + r; ++k) {
-      const double v = sphere_slab_volume(c.z, r, bed.layers[k].z_low, bed.layers[k].z_high);
+      const double v = sphere_box_volume(c, r, {lo.x, lo.y, bed.layers[k].z_low},
+                                         {hi.x, hi.y, bed.layers[k].z_high});
       if (v > 0.0) {
         solids[k].parts.emplace_back(d, v);
         bed.layers[k].spheres += 1;

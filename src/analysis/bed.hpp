@@ -40,7 +40,7 @@ struct BedLayer {
 
 struct BedAnalysis {
   std::vector<BedLayer> layers;  // bottom up
-  int spheres = 0;               // whose centres lie in the window
+  int spheres = 0;               // with some of their volume in the window
   double voidage = 0.0;          // of the whole window, box_min.z to box_max.z
   double d32 = 0.0, d50 = 0.0;   // m, of all the solids in the window
   // Segregation: the volume-weighted standard deviation of the layers' mean sizes over the
@@ -61,11 +61,20 @@ double sphere_slab_volume(double zc, double r, double a, double b);
 double kozeny_carman_permeability(double eps, double d, const BedOptions& o);
 double ergun_pressure_gradient(double eps, double d, const BedOptions& o);
 
-// The bed in the window. A sphere counts when its centre lies inside the window in x and y,
-// with all of its volume between the slab planes: exact in z; across the window's sides the
-// parts of spheres sticking out balance those of outside spheres reaching in, exactly for a
-// lattice whose period divides the window, on average for a random bed. Throws
-// std::invalid_argument on an empty window, a slab <= 0 or spans of different lengths.
+// Area of the disc of radius rho centred at the origin inside the rectangle [x0, x1] x [y0, y1].
+double disc_rectangle_area(double rho, double x0, double x1, double y0, double y1);
+
+// Volume of the sphere (centre c, radius r) inside the box [lo, hi]: exact where the box's sides
+// do not cut it (spherical caps), otherwise the disc-rectangle area integrated over height by
+// Gauss-Legendre between the heights where the cross-section meets a side or a corner, each
+// piece mapped so that its ends' (distance)^(3/2) behaviour is smooth: to about 1e-9 of the
+// sphere's volume.
+double sphere_box_volume(const Vec3& c, double r, const Vec3& lo, const Vec3& hi);
+
+// The bed in the window: every sphere with the part of its volume inside the window and each
+// layer (sphere_box_volume), so the solids are exact whatever the window cuts. A sphere counts
+// in `spheres` and in the sizes when some of it lies inside. Throws std::invalid_argument on an
+// empty window, a slab <= 0 or spans of different lengths.
 BedAnalysis analyse_bed(std::span<const Vec3> centres, std::span<const double> radii,
                         const BedOptions& options);
 

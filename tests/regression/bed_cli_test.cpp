@@ -44,7 +44,7 @@ TEST(BedCli, ReadsTheSnapshotAskedForAndWritesTheProfile) {
       << read_text(dir / "one.log");
   const auto one = nlohmann::json::parse(read_text(dir / "one" / "bed.json"));
   EXPECT_NEAR(one["voidage"].get<double>(), 1.0 - M_PI / 6.0, 1e-6);
-  EXPECT_EQ(one["spheres"].get<int>(), 4 * 4 * 4);  // the layers k = 1..4
+  EXPECT_EQ(one["spheres"].get<int>(), 5 * 5 * 4);  // layers k = 1..4, the sides' cut ones too
   EXPECT_EQ(one["layers"].size(), 4u);
   EXPECT_NE(one["source"].get<std::string>().find("t = 1 s"), std::string::npos);
   const std::string profile = read_text(dir / "one" / "bed_profile.csv");

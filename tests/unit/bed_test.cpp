@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <vector>
 
 namespace {
@@ -49,6 +50,74 @@ TEST(Bed, SphereVolumeFromItsCaps) {
   for (double z = -0.0071; z < 0.007; z += 0.00123)
     sum += pdem::sphere_slab_volume(0.0004, r, z, z + 0.00123);
   EXPECT_NEAR(sum, 4.0 / 3.0 * M_PI * r * r * r, 1e-15);
+}
+
+TEST(Bed, SphereInsideABoxCutBySidesAndCorners) {
+  const double r = 0.006, v = 4.0 / 3.0 * M_PI * r * r * r;
+  const Vec3 c{0.01, 0.02, 0.03};
+  const Vec3 far_lo{-1, -1, -1}, far_hi{1, 1, 1};
+  EXPECT_NEAR(pdem::sphere_box_volume(c, r, far_lo, far_hi), v, 1e-15);
+  // Centred on a side: half; on an edge along z: a quarter; on a corner of the box: an eighth.
+  EXPECT_NEAR(pdem::sphere_box_volume(c, r, {c.x, -1, -1}, far_hi), v / 2, 1e-12 * v);
+  EXPECT_NEAR(pdem::sphere_box_volume(c, r, {c.x, c.y, -1}, far_hi), v / 4, 1e-12 * v);
+  EXPECT_NEAR(pdem::sphere_box_volume(c, r, c, far_hi), v / 8, 1e-12 * v);
+  // A side at distance e from the centre cuts off a cap of height r - e: pi h^2 (3r - h) / 3.
+  for (const double e : {0.0011, 0.0037, 0.0059}) {
+    const double h = r - e;
+    EXPECT_NEAR(pdem::sphere_box_volume(c, r, far_lo, {c.x + e, 1, 1}),
+                v - M_PI * h * h * (3 * r - h) / 3.0, 1e-9 * v)
+        << e;
+    // The same side across y.
+    EXPECT_NEAR(pdem::sphere_box_volume(c, r, {-1, c.y - e, -1}, far_hi),
+                v - M_PI * h * h * (3 * r - h) / 3.0, 1e-9 * v);
+  }
+  // Outside, or touching only: nothing.
+  EXPECT_EQ(pdem::sphere_box_volume(c, r, {c.x + r, -1, -1}, far_hi), 0.0);
+  // The disc in a rectangle: a quarter disc, a half, the whole.
+  EXPECT_NEAR(pdem::disc_rectangle_area(1.0, 0.0, 2.0, 0.0, 2.0), M_PI / 4, 1e-14);
+  EXPECT_NEAR(pdem::disc_rectangle_area(1.0, -2.0, 2.0, -0.3, 2.0),
+              M_PI - (std::acos(0.3) - 0.3 * std::sqrt(1 - 0.09)), 1e-14);
+  EXPECT_NEAR(pdem::disc_rectangle_area(1.0, -2.0, 2.0, -2.0, 2.0), M_PI, 1e-14);
+}
+
+TEST(Bed, AnyWindowAgreesWithMonteCarloOnARandomBed) {
+  // 400 non-overlapping spheres of 4-8 mm placed at random in a 60 mm cube; a window that cuts
+  // through many of them; the voidage against the share of 200 000 random points in no sphere.
+  std::mt19937_64 rng(42);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Spheres s;
+  while (s.c.size() < 400) {
+    const double r = 0.002 + 0.002 * u(rng);
+    const Vec3 p{0.06 * u(rng), 0.06 * u(rng), 0.06 * u(rng)};
+    bool free = true;
+    for (std::size_t k = 0; k < s.c.size() && free; ++k)
+      free = pdem::norm(p - s.c[k]) >= r + s.r[k];
+    if (free) {
+      s.c.push_back(p);
+      s.r.push_back(r);
+    }
+  }
+  pdem::BedOptions o;
+  o.box_min = {0.0113, 0.0071, 0.0097};
+  o.box_max = {0.0487, 0.0523, 0.0451};
+  o.slab = 0.0118;
+  const pdem::BedAnalysis bed = pdem::analyse_bed(s.c, s.r, o);
+  const int n = 200000;
+  int in = 0;
+  for (int k = 0; k < n; ++k) {
+    const Vec3 x{o.box_min.x + (o.box_max.x - o.box_min.x) * u(rng),
+                 o.box_min.y + (o.box_max.y - o.box_min.y) * u(rng),
+                 o.box_min.z + (o.box_max.z - o.box_min.z) * u(rng)};
+    for (std::size_t q = 0; q < s.c.size(); ++q)
+      if (pdem::norm2(x - s.c[q]) < s.r[q] * s.r[q]) {
+        ++in;
+        break;
+      }
+  }
+  const double solid = static_cast<double>(in) / n;
+  const double sigma = std::sqrt(solid * (1.0 - solid) / n);
+  EXPECT_NEAR(1.0 - bed.voidage, solid, 4.0 * sigma) << "Monte Carlo " << solid;
+  EXPECT_GT(solid, 0.2);  // the window holds a bed, not a few spheres
 }
 
 TEST(Bed, LatticesGiveTheirKnownVoidageForSlabsCutAnywhere) {
@@ -113,7 +182,7 @@ TEST(Bed, FineSpheresUnderCoarseOnesAreSegregated) {
   EXPECT_NEAR(b.layers.back().d50, l, 1e-12);
   EXPECT_NEAR(b.segregation_index, 4.0 / 12.0, 1e-9);
   EXPECT_NEAR(b.top_bottom_size_ratio, 2.0, 1e-12);
-  EXPECT_EQ(b.spheres, 6 * 6 * 6 + 3 * 3 * 3);
+  EXPECT_EQ(b.spheres, 7 * 7 * 6 + 4 * 4 * 3);  // with those the window's sides cut
   EXPECT_GT(b.d50, s);
   EXPECT_LT(b.d50, l);
   // d32 of equal volumes of 8 and 16 mm: V / (V/8 + V/16) = 2 / (1/8 + 1/16) mm.
