@@ -197,21 +197,25 @@ toml::table load_document(const std::string& path, std::string& hashed,
   return base;
 }
 
+// The model named by `key` among `names` (its index, as the enum's value), or a failure that
+// lists them all: a model added to the names is parsed and offered without another edit here.
+template <class Enum, std::size_t N>
+Enum parse_model(TomlReader& r, const char* key, const char* fallback, const char* what,
+                 const char* const (&names)[N]) {
+  const std::string s = r.string(key, fallback);
+  for (std::size_t k = 0; k < N; ++k)
+    if (s == names[k]) return static_cast<Enum>(k);
+  std::string all;
+  for (std::size_t k = 0; k < N; ++k) all += (k == 0 ? "" : ", ") + std::string(names[k]);
+  r.fail(key, fmt::format("unknown {} \"{}\"", what, s), "one of " + all);
+}
+
 NormalModel parse_normal(TomlReader& r) {
-  const std::string s = r.string("model", "hertz_mindlin");
-  for (int k = 0; k < 4; ++k)
-    if (s == k_normal_names[k]) return static_cast<NormalModel>(k);
-  r.fail(
-      "model", "unknown contact model \"" + s + "\"",
-      "one of hertz_mindlin, hertz_mindlin_jkr, hysteretic_spring, hertz_mindlin_linear_cohesion");
+  return parse_model<NormalModel>(r, "model", "hertz_mindlin", "contact model", k_normal_names);
 }
 
 RollingModel parse_rolling(TomlReader& r) {
-  const std::string s = r.string("rolling", "none");
-  for (int k = 0; k < 4; ++k)
-    if (s == k_rolling_names[k]) return static_cast<RollingModel>(k);
-  r.fail("rolling", "unknown rolling model \"" + s + "\"",
-         "one of none, constant_torque, rvd, epsd");
+  return parse_model<RollingModel>(r, "rolling", "none", "rolling model", k_rolling_names);
 }
 
 // Each [[name]] entry of the root as a reader, in file order.
