@@ -296,9 +296,16 @@ void balance_section(Page& page, const json& run, const json& kpis) {
     kg_out += colkg.value(sink, 0.0);
     n_out += n.is_number() ? n.get<long long>() : 0;
   }
+  const bool crushed = b.value("crushed", 0LL) > 0;  // on a screen: pellets crushed in a nip
+  if (crushed) {
+    row("crushed in a nip (removed)", b.value("crushed", json()), b.value("crushed_kg", json()));
+    kg_out += b.value("crushed_kg", 0.0);
+    n_out += b.value("crushed", 0LL);
+  }
   const double kg_in = b.value("inserted_kg", 0.0), left = kg_in - kg_out;  // rounding: 0
   t.rows.push_back(
-      {"<b>inserted − (in domain + lost + collected)</b>",
+      {crushed ? "<b>inserted − (in domain + lost + collected + crushed)</b>"
+               : "<b>inserted − (in domain + lost + collected)</b>",
        "<b>" + std::to_string(b.value("inserted", 0LL) - n_out) + "</b>",
        "<b>" + num(std::fabs(left) < 1e-9 * std::max(1.0, kg_in) ? 0.0 : left, 3) + "</b>"});
   page.html(t.html());

@@ -275,3 +275,21 @@ TEST(ReportStudy, AMinimalRunAndAnEmptyFolder) {
 }
 
 }  // namespace
+
+TEST(ReportRun, CrushedPelletsCloseTheBalance) {
+  const fs::path dir = pdem::test::make_report_run(temp("crushed"));
+  nlohmann::json run = nlohmann::json::parse(pdem::test::read_text(dir / "run.json"));
+  auto& b = run["balance"];
+  b["inserted"] = b["inserted"].get<long long>() + 2;
+  b["inserted_kg"] = b["inserted_kg"].get<double>() + 0.001;
+  b["crushed"] = 2;
+  b["crushed_kg"] = 0.001;
+  std::ofstream(dir / "run.json") << run.dump(2);
+  pdem::write_report(dir);
+  const std::string h = pdem::test::read_text(dir / "report.html");
+  EXPECT_NE(h.find("<td>crushed in a nip (removed)</td><td class=\"n\">2</td>"), std::string::npos);
+  // The two crushed pellets close the count: the remainder row reads 0, not 2.
+  EXPECT_NE(h.find("inserted − (in domain + lost + collected + crushed)</b></td><td "
+                   "class=\"n\"><b>0</b>"),
+            std::string::npos);
+}
