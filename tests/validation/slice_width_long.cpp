@@ -24,7 +24,8 @@ nlohmann::json run_slice(const fs::path& dir, const std::string& case_name) {
   const fs::path out = dir / case_name;
   const std::string cmd = std::string(PDEM_EXE) + " run " + PDEM_SOURCE_DIR + "/cases/" +
                           case_name + ".toml --out " + out.string() + " -q";
-  EXPECT_EQ(run_logged(cmd, dir / (case_name + ".log")), 0) << read_text(dir / (case_name + ".log"));
+  EXPECT_EQ(run_logged(cmd, dir / (case_name + ".log")), 0)
+      << read_text(dir / (case_name + ".log"));
   return nlohmann::json::parse(read_text(out / "kpis.json"));
 }
 
