@@ -114,12 +114,7 @@ std::size_t crush_pinched(const Model& m, State& s) {
                                     p.mass[c], overlap / p.radius[c], p.pos[c], p.vel[c]});
     s.balance.crushed += 1;
     s.balance.crushed_kg += p.mass[c];
-    p.flags[c] |= k_removed;
-    mark_removed_body(s, c);
-    p.vel[c] = p.omega[c] = Vec3{};
-    p.force[c] = p.torque[c] = p.roll_spin[c] = Vec3{};
-    p.roll_load[c] = 0.0;
-    s.removed_pending += 1;
+    remove_particle(s, c);
   }
   return s.crushed.size() - before;
 }

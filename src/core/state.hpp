@@ -248,4 +248,17 @@ inline void mark_removed_body(State& s, std::size_t i) {
   if (bodies_in_use(s) != nullptr) s.bodies[i].radius = std::numeric_limits<double>::quiet_NaN();
 }
 
+// Particle i taken out of the run (collected, lost or crushed; the caller counts it): flagged,
+// its record marked, at rest and without forces, as the wall stage leaves a removed particle's,
+// until the next rebuild drops it.
+inline void remove_particle(State& s, std::size_t i) {
+  Particles& p = s.p;
+  p.flags[i] |= k_removed;
+  mark_removed_body(s, i);
+  p.vel[i] = p.omega[i] = Vec3{};
+  p.force[i] = p.torque[i] = p.roll_spin[i] = Vec3{};
+  p.roll_load[i] = 0.0;
+  s.removed_pending += 1;
+}
+
 }  // namespace pdem

@@ -335,13 +335,7 @@ void take_sensed(const Model& m, State& s) {
       ss.kg += p.mass[i];
       ss.records.push_back({t, p.id[i], p.size_class[i], 2.0 * p.radius[i], p.mass[i], p.pos[i]});
     }
-    p.flags[i] |= k_removed;
-    mark_removed_body(s, i);
-    p.vel[i] = p.omega[i] = Vec3{};
-    // As the wall stage leaves a removed particle's.
-    p.force[i] = p.torque[i] = p.roll_spin[i] = Vec3{};
-    p.roll_load[i] = 0.0;
-    s.removed_pending += 1;
+    remove_particle(s, i);
   }
 }
 
