@@ -19,6 +19,28 @@ void print_screen_summary(const Model& m) {
         "  {:<12} -> {:<10} {:2d} gaps, {:.3f} m of {:.3f} m, rolls {:.1f} mm at {:.0f} rpm\n",
         sec.name, sec.stream, sec.rolls, sec.built_length, sec.length, 1e3 * sec.roll_diameter,
         sec.speed_rpm);
+  if (s.upper_deck.present) {
+    const UpperDeckInfo& u = s.upper_deck;
+    fmt::print(
+        "upper deck ({}): {} rolls over {:.3f} m at {:.4g} deg, {:.3f} m above the lower "
+        "deck, from {:.3f} m along it\n",
+        u.kind, u.rolls, u.deck_length, u.inclination_deg, u.height, u.start);
+    for (const auto& sec : u.sections)
+      fmt::print(
+          "  {:<12} -> lower deck {:2d} gaps, {:.3f} m of {:.3f} m, rolls {:.1f} mm at {:.0f} "
+          "rpm\n",
+          sec.name, sec.rolls, sec.built_length, sec.length, 1e3 * sec.roll_diameter,
+          sec.speed_rpm);
+  }
+  if (s.car.present) {
+    const CarInfo& c = s.car;
+    fmt::print(
+        "pallet car: {:.4g} m/s (nominal bed {:.3g} m), floor {:.3f} m long at z = {:.3f} m; "
+        "bed measured in {} windows of {:.3g} m from x = {:.3f} m, from {:.3g} s every "
+        "{:.3g} s\n",
+        c.speed, c.bed_height, c.x_end - c.x_start, c.floor_z, c.windows, c.window_length,
+        c.window_x0, c.measure_from, c.measure_interval);
+  }
 }
 
 int report_screen_kpis(const std::filesystem::path& dir) {
@@ -112,6 +134,32 @@ int report_screen_kpis(const std::filesystem::path& dir) {
         "({:.3g} kg simulated; run.json \"crushed\")\n",
         c["count"].get<int>(), c["tph"].get<double>(), c["count_run"].get<int>(),
         c["kg_run"].get<double>());
+  }
+  if (k.contains("bed") && k["bed"].is_object()) {  // the pallet car's bed (bed.json)
+    const auto& b = k["bed"];
+    auto pm = [&](const char* key, double f, const char* fmt_num) {
+      const auto& v = b[key];
+      const auto& c = b[std::string(key) + "_ci95"];
+      if (v.is_null()) return std::string("n/a");
+      std::string out = fmt::format(fmt::runtime(fmt_num), f * v.get<double>());
+      if (!c.is_null()) out += " ± " + fmt::format(fmt::runtime(fmt_num), f * c.get<double>());
+      return out;
+    };
+    fmt::print(
+        "the bed on the pallet car ({} windows in {} snapshots, {:.4g}-{:.4g} s; 95 % "
+        "intervals over the windows):\n",
+        b["windows"].get<int>(), b["snapshots"].get<int>(), b["first_snapshot_s"].get<double>(),
+        b["last_snapshot_s"].get<double>());
+    fmt::print("  height {} m, voidage {}, d50 {} mm, d32 {} mm\n",
+               pm("bed_height_m", 1.0, "{:.3f}"), pm("voidage", 1.0, "{:.4f}"),
+               pm("d50_mm", 1.0, "{:.2f}"), pm("d32_mm", 1.0, "{:.2f}"));
+    fmt::print("  segregation index {}, upper third's mean size / lower third's {}\n",
+               pm("segregation_index", 1.0, "{:.3f}"), pm("top_bottom_size_ratio", 1.0, "{:.3f}"));
+    fmt::print(
+        "  permeability {} m2 (Kozeny-Carman), pressure drop {} Pa at {:.3g} m/s (Ergun) "
+        "-> {}/bed.json\n",
+        pm("permeability_m2", 1.0, "{:.4g}"), pm("pressure_drop_pa", 1.0, "{:.4g}"),
+        b["gas_velocity_m_s"].get<double>(), dir.string());
   }
   fmt::print("sector (x{}): on-size {:.4g} t/h, product lost {:.4g} t/h -> {}/kpis.json\n",
              k["sector_factor"].get<double>(), k["sector"]["onsize_tph"].get<double>(),

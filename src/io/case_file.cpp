@@ -652,6 +652,13 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
   m.output.particles_interval = out.positive("particles_interval", 0.0, true);
   if (!m.output.particles_csv.empty() && m.output.particles_interval <= 0.0)
     out.fail("particles_interval", "particles_csv needs particles_interval > 0 (s)");
+  // A pallet car's bed is measured from the particle snapshots: written by default, one each
+  // time the car has carried a new bed into the measuring windows.
+  if (m.screen.car.present && m.output.particles_csv.empty()) {
+    m.output.particles_csv = "particles.csv";
+    if (m.output.particles_interval <= 0.0)
+      m.output.particles_interval = m.screen.car.measure_interval;
+  }
   m.output.streams_csv = out.file_name("streams_csv", "streams.csv");
   m.output.streams_interval = out.positive("streams_interval", 0.5);
   m.output.vtk_interval = out.positive("vtk_interval", 0.0, true);

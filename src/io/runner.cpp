@@ -271,6 +271,49 @@ nlohmann::json run_json(const Case& c, const State& s, const RunSummary& r, int 
                    {"deck_length_m", si.deck_length},
                    {"streams", streams},
                    {"sections", sections}};
+    if (si.upper_deck.present) {
+      const UpperDeckInfo& u = si.upper_deck;
+      nlohmann::json us = nlohmann::json::array();
+      for (const auto& sec : u.sections) {
+        std::vector<double> gaps_mm;
+        for (double g : sec.gaps) gaps_mm.push_back(to_mm(g));
+        us.push_back({{"name", sec.name},
+                      {"length_m", sec.length},
+                      {"built_length_m", sec.built_length},
+                      {"gaps_mm", gaps_mm},
+                      {"roll_diameter_mm", to_mm(sec.roll_diameter)},
+                      {"speed_rpm", sec.speed_rpm},
+                      {"rolls", sec.rolls}});
+      }
+      j["screen"]["upper_deck"] = {{"kind", u.kind},       {"inclination_deg", u.inclination_deg},
+                                   {"height_m", u.height}, {"start_m", u.start},
+                                   {"rolls", u.rolls},     {"deck_length_m", u.deck_length},
+                                   {"sections", us}};
+    }
+    if (si.car.present) {
+      const CarInfo& k = si.car;
+      j["screen"]["car"] = {{"speed_m_s", k.speed},
+                            {"bed_height_m", k.bed_height},
+                            {"floor_z_m", k.floor_z},
+                            {"x_start_m", k.x_start},
+                            {"x_end_m", k.x_end},
+                            {"discharge_x_m", k.discharge_x},
+                            {"windows", k.windows},
+                            {"window_length_m", k.window_length},
+                            {"window_x0_m", k.window_x0},
+                            {"y_min_m", m.domain_min.y},
+                            {"y_max_m", m.domain_max.y},
+                            {"periodic_y", m.periodic[1]},
+                            {"slab_m", k.slab},
+                            {"measure_from_s", k.measure_from},
+                            {"measure_interval_s", k.measure_interval},
+                            {"gas_velocity_m_s", k.gas_velocity},
+                            {"gas_viscosity_pa_s", k.gas_viscosity},
+                            {"gas_density_kg_m3", k.gas_density},
+                            {"sphericity", k.sphericity},
+                            {"tortuosity_exponent", k.tortuosity_exponent},
+                            {"particles_csv", m.output.particles_csv}};
+    }
     if (!si.plant.empty()) {
       auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nullptr; };
       nlohmann::json figs = nlohmann::json::array();

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 namespace pdem {
 namespace {
@@ -13,10 +14,14 @@ constexpr double k_pi = 3.14159265358979323846;
 constexpr double k_rpm = 2.0 * k_pi / 60.0;
 
 // Deck frame: x' downhill along the deck from the first roll's centre, z' normal to the deck with
-// the roll tops at z' = 0. World: the deck frame turned by the inclination about +y.
+// the roll tops at z' = 0. World: the deck frame turned by the inclination about +y, its origin
+// (the first roll's top) at `origin` (the lower deck's at the world origin).
 struct Deck {
   double c = 1.0, s = 0.0;
-  Vec3 world(double xd, double zd) const { return {xd * c + zd * s, 0.0, -xd * s + zd * c}; }
+  Vec3 origin{};
+  Vec3 world(double xd, double zd) const {
+    return origin + Vec3{xd * c + zd * s, 0.0, -xd * s + zd * c};
+  }
 };
 
 struct SectionSpec {
@@ -128,42 +133,16 @@ void read_plant(TomlReader& r, ScreenInfo& info) {
   p.finish();
 }
 
-}  // namespace
-
-void build_roller_screen(const CaseContext& ctx, TomlReader& r, Model& m) {
-  ScreenInfo& info = m.screen;
-  info.present = true;
-  info.inclination_deg = r.number("inclination_deg", 15.0);
-  if (info.inclination_deg < 0.0 || info.inclination_deg >= 60.0)
-    r.fail("inclination_deg", "must lie in [0, 60) degrees");
-  info.width = r.positive("width", 1.8);
-  info.domain = r.string("domain", "full");
-  if (info.domain == "full")
-    info.simulated_width = info.width;
-  else if (info.domain == "half")
-    info.simulated_width = 0.5 * info.width;
-  else if (info.domain == "slice")
-    info.simulated_width = r.positive("slice_width");
-  else
-    r.fail("domain", "unknown domain \"" + info.domain + "\"", "one of full, half, slice");
-  if (info.simulated_width > info.width) r.fail("slice_width", "is wider than the screen");
-  info.sector_factor = r.positive("sector_factor", 11.0);
-  info.fines_below = 1e-3 * r.positive("fines_below_mm", 8.0);
-  info.coarse_above = 1e-3 * r.positive("coarse_above_mm", 18.0);
-  if (info.coarse_above <= info.fines_below)
-    r.fail("coarse_above_mm", "must exceed fines_below_mm");
-  const std::uint16_t roll_mat = material_or(ctx, r, "roll_material", "steel");
-  const std::uint16_t guide_mat = material_or(ctx, r, "guide_material", "steel");
-  const std::uint16_t belt_mat = material_or(ctx, r, "belt_material", "rubber");
-  const std::uint16_t pellet_mat = material_or(ctx, r, "pellet_material", "pellet");
-  const double default_d = 1e-3 * r.positive("roll_diameter_mm", 75.0);
-  const double default_rpm = r.number("speed_rpm", 80.0);
-
-  // Sections, in the order the pellets meet them.
+// A deck's sections from its table (`r`: [screen] or [screen.upper_deck]), in the order the
+// pellets meet them. On the upper deck what passes a gap falls onto the lower deck: its sections
+// have no stream of their own.
+std::vector<SectionSpec> read_sections(const CaseContext& ctx, TomlReader& r, double default_d,
+                                       double default_rpm, bool upper) {
   const toml::table* st = r.table("sections");
   if (!st || st->empty())
-    r.fail("", "the screen has no sections",
-           "add [screen.sections.undersize] with length, gap_mm (and stream)");
+    r.fail("", "the deck has no sections",
+           upper ? "add [screen.upper_deck.sections.NAME] with length and gap_mm"
+                 : "add [screen.sections.undersize] with length, gap_mm (and stream)");
   std::vector<std::string> order;
   if (const toml::node* on = r.node("order")) {
     const toml::array* a = on->as_array();
@@ -191,7 +170,9 @@ void build_roller_screen(const CaseContext& ctx, TomlReader& r, Model& m) {
     TomlReader s(*t, sections_r.key_path(name), r.file());
     SectionSpec sp;
     sp.name = name;
-    sp.stream = s.string("stream", name);
+    if (upper && s.has("stream"))
+      s.fail("stream", "the upper deck has no chutes: what passes it falls onto the lower deck");
+    sp.stream = upper ? "lower_deck" : s.string("stream", name);
     sp.length = s.positive("length");
     sp.gaps = read_gaps(s);
     sp.diameter = 1e-3 * s.positive("roll_diameter_mm", 1e3 * default_d);
@@ -223,31 +204,39 @@ void build_roller_screen(const CaseContext& ctx, TomlReader& r, Model& m) {
     specs.push_back(sp);
   }
   sections_r.finish();
+  return specs;
+}
 
-  // Rolls: a section of length L filled part by part with as many pitches as fit at each gap;
-  // neighbouring rolls of different diameters are spaced by the mean radius plus the gap, and
-  // every roll's top lies in the deck plane z' = 0.
-  const double theta = info.inclination_deg * k_pi / 180.0;
-  const Deck deck{std::cos(theta), std::sin(theta)};
-  const double w = info.simulated_width;
-  const bool slice = info.domain == "slice", half = info.domain == "half";
-  const double y_lo = slice ? -0.5 * w : (half ? 0.0 : -0.5 * info.width);
-  const double y_hi = slice ? 0.5 * w : 0.5 * info.width;
-  const double roll_len = slice ? w + 0.2 : (y_hi - y_lo);
-  const double roll_y = 0.5 * (y_lo + y_hi);
-  struct Roll {
-    double x, d, rpm;
-  };
-  std::vector<Roll> rolls{{0.0, specs.front().diameter, specs.front().rpm}};
+struct Roll {
+  double x, d, rpm;  // deck frame: the centre's x', diameter, speed
+};
+
+// A deck's rolls in its own frame.
+struct LaidDeck {
+  Deck frame;
+  std::vector<Roll> rolls;
   std::vector<std::size_t> first_roll;  // per section: the roll its first gap starts at
-  for (auto& sp : specs) {
+  std::vector<ScreenSection> sections;
+  Vec3 centre(std::size_t k) const { return frame.world(rolls[k].x, -0.5 * rolls[k].d); }
+  Vec3 top(std::size_t k) const { return frame.world(rolls[k].x, 0.0); }
+};
+
+// Rolls: a section of length L filled part by part with as many pitches as fit at each gap;
+// neighbouring rolls of different diameters are spaced by the mean radius plus the gap, and
+// every roll's top lies in the deck plane z' = 0.
+LaidDeck lay_rolls(const std::vector<SectionSpec>& specs, const Deck& frame, TomlReader& r) {
+  LaidDeck deck;
+  deck.frame = frame;
+  auto& rolls = deck.rolls;
+  rolls.push_back({0.0, specs.front().diameter, specs.front().rpm});
+  for (const auto& sp : specs) {
     ScreenSection sec;
     sec.name = sp.name;
     sec.stream = sp.stream;
     sec.length = sp.length;
     sec.roll_diameter = sp.diameter;
     sec.speed_rpm = sp.rpm;
-    first_roll.push_back(rolls.size() - 1);
+    deck.first_roll.push_back(rolls.size() - 1);
     const double part = sp.length / static_cast<double>(sp.gaps.size());
     for (double g : sp.gaps) {
       const int n = static_cast<int>(std::floor(part / (sp.diameter + g) + 1e-9));
@@ -258,14 +247,109 @@ void build_roller_screen(const CaseContext& ctx, TomlReader& r, Model& m) {
       }
     }
     sec.rolls = static_cast<int>(sec.gaps.size());
-    sec.built_length = rolls.back().x - rolls[first_roll.back()].x;
-    info.sections.push_back(sec);
+    sec.built_length = rolls.back().x - rolls[deck.first_roll.back()].x;
+    deck.sections.push_back(sec);
   }
   for (std::size_t k = 1; k < rolls.size(); ++k)
     if (rolls[k].x - rolls[k - 1].x < 0.5 * (rolls[k].d + rolls[k - 1].d))
       r.fail("sections", fmt::format("rolls {} and {} overlap", k - 1, k));
-  info.rolls = static_cast<int>(rolls.size());
-  info.deck_length = rolls.back().x;
+  return deck;
+}
+
+}  // namespace
+
+void build_roller_screen(const CaseContext& ctx, TomlReader& r, Model& m) {
+  ScreenInfo& info = m.screen;
+  info.present = true;
+  info.inclination_deg = r.number("inclination_deg", 15.0);
+  if (info.inclination_deg < 0.0 || info.inclination_deg >= 60.0)
+    r.fail("inclination_deg", "must lie in [0, 60) degrees");
+  info.width = r.positive("width", 1.8);
+  info.domain = r.string("domain", "full");
+  if (info.domain == "full")
+    info.simulated_width = info.width;
+  else if (info.domain == "half")
+    info.simulated_width = 0.5 * info.width;
+  else if (info.domain == "slice")
+    info.simulated_width = r.positive("slice_width");
+  else
+    r.fail("domain", "unknown domain \"" + info.domain + "\"", "one of full, half, slice");
+  if (info.simulated_width > info.width) r.fail("slice_width", "is wider than the screen");
+  info.sector_factor = r.positive("sector_factor", 11.0);
+  info.fines_below = 1e-3 * r.positive("fines_below_mm", 8.0);
+  info.coarse_above = 1e-3 * r.positive("coarse_above_mm", 18.0);
+  if (info.coarse_above <= info.fines_below)
+    r.fail("coarse_above_mm", "must exceed fines_below_mm");
+  const std::uint16_t roll_mat = material_or(ctx, r, "roll_material", "steel");
+  const std::uint16_t guide_mat = material_or(ctx, r, "guide_material", "steel");
+  const std::uint16_t belt_mat = material_or(ctx, r, "belt_material", "rubber");
+  const std::uint16_t pellet_mat = material_or(ctx, r, "pellet_material", "pellet");
+  const double default_d = 1e-3 * r.positive("roll_diameter_mm", 75.0);
+  const double default_rpm = r.number("speed_rpm", 80.0);
+
+  const double w = info.simulated_width;
+  const bool slice = info.domain == "slice", half = info.domain == "half";
+  const double y_lo = slice ? -0.5 * w : (half ? 0.0 : -0.5 * info.width);
+  const double y_hi = slice ? 0.5 * w : 0.5 * info.width;
+  const double roll_len = slice ? w + 0.2 : (y_hi - y_lo);
+  const double roll_y = 0.5 * (y_lo + y_hi);
+
+  // The lower deck (the one with the chutes), and an upper one above it if the case has one.
+  const double theta = info.inclination_deg * k_pi / 180.0;
+  const std::vector<SectionSpec> specs = read_sections(ctx, r, default_d, default_rpm, false);
+  const LaidDeck lower = lay_rolls(specs, Deck{std::cos(theta), std::sin(theta), {}}, r);
+  info.sections = lower.sections;
+  info.rolls = static_cast<int>(lower.rolls.size());
+  info.deck_length = lower.rolls.back().x;
+  const std::vector<Roll>& rolls = lower.rolls;
+  const Deck& deck = lower.frame;
+  std::optional<LaidDeck> upper;
+  if (const toml::table* ut = r.table("upper_deck")) {
+    TomlReader u(*ut, r.key_path("upper_deck"), r.file());
+    UpperDeckInfo& ui = info.upper_deck;
+    ui.present = true;
+    ui.kind = u.string("kind");
+    if (ui.kind != "partial" && ui.kind != "complete")
+      u.fail("kind", "unknown upper deck \"" + ui.kind + "\"",
+             "\"partial\" (its end drops onto the lower deck) or \"complete\" (it discharges "
+             "beyond the lower deck's end)");
+    ui.inclination_deg = u.number("inclination_deg", info.inclination_deg);
+    if (ui.inclination_deg < 0.0 || ui.inclination_deg >= 60.0)
+      u.fail("inclination_deg", "must lie in [0, 60) degrees");
+    ui.height = u.positive("height");
+    ui.start = u.number("start", 0.0);
+    const double ud = 1e-3 * u.positive("roll_diameter_mm", 1e3 * default_d);
+    const double urpm = u.number("speed_rpm", default_rpm);
+    const std::vector<SectionSpec> uspecs = read_sections(ctx, u, ud, urpm, true);
+    const double ut_theta = ui.inclination_deg * k_pi / 180.0;
+    Deck frame{std::cos(ut_theta), std::sin(ut_theta), {}};
+    frame.origin = deck.world(ui.start, 0.0) + Vec3{0.0, 0.0, ui.height};
+    upper = lay_rolls(uspecs, frame, u);
+    ui.sections = upper->sections;
+    ui.rolls = static_cast<int>(upper->rolls.size());
+    ui.deck_length = upper->rolls.back().x;
+    // Its end drops onto the lower deck (partial) or past the lower deck's end (complete).
+    const double u_end = upper->top(upper->rolls.size() - 1).x;
+    const double l_end = lower.top(rolls.size() - 1).x;
+    if (ui.kind == "partial" && u_end > l_end - 0.5 * rolls.back().d)
+      u.fail("sections",
+             fmt::format("a partial upper deck must end above the lower deck: its last roll "
+                         "stands at x = {:.3f} m, the lower deck's at {:.3f} m",
+                         u_end, l_end),
+             "shorten the upper deck, move its start, or make it \"complete\"");
+    if (ui.kind == "complete" && u_end < l_end)
+      u.fail("sections",
+             fmt::format("a complete upper deck discharges beyond the lower deck's end: its "
+                         "last roll stands at x = {:.3f} m, the lower deck's at {:.3f} m",
+                         u_end, l_end),
+             "lengthen the upper deck or make it \"partial\"");
+    if (ui.start < 0.0 && ctx.warnings)
+      ctx.warnings->push_back(fmt::format(
+          "{}:{}: {}: the upper deck starts {:.3g} m upstream of the lower deck's first roll: "
+          "what passes its first gaps misses the lower deck",
+          r.file(), u.line_of("start"), u.key_path("start"), -ui.start));
+    u.finish();
+  }
 
   // Exact cylinders, or (roll_facets = N) rotating N-sided rolls as a commercial code meshes them.
   const auto facets = static_cast<int>(r.integer("roll_facets", 0));
@@ -278,31 +362,35 @@ void build_roller_screen(const CaseContext& ctx, TomlReader& r, Model& m) {
            "use \"prism\" (the default) or \"mesh\"");
   const bool facet_meshes = facet_geometry == "mesh";
   double zmin = 0.0;
-  for (const Roll& rl : rolls) {
-    CylinderWall c;
-    const Vec3 ctr = deck.world(rl.x, -0.5 * rl.d);
-    c.center = Vec3{ctr.x, roll_y, ctr.z};
-    c.axis = Vec3{0.0, 1.0, 0.0};  // +y: positive rpm turns the tops downhill (+x')
-    c.radius = 0.5 * rl.d;
-    c.half_length = 0.5 * roll_len;
-    c.omega = rl.rpm * k_rpm;
-    c.common.material = roll_mat;
-    zmin = std::min(zmin, ctr.z - c.radius);
-    if (facets == 0 || !facet_meshes) {  // exact cylinders, or exact N-sided prisms
-      c.facets = facets;
-      cylinder_frame(c.axis, c.e1, c.e2);
-      m.cylinders.push_back(c);
-      continue;
+  auto add_rolls = [&](const LaidDeck& dk) {
+    for (const Roll& rl : dk.rolls) {
+      CylinderWall c;
+      const Vec3 ctr = dk.frame.world(rl.x, -0.5 * rl.d);
+      c.center = Vec3{ctr.x, roll_y, ctr.z};
+      c.axis = Vec3{0.0, 1.0, 0.0};  // +y: positive rpm turns the tops downhill (+x')
+      c.radius = 0.5 * rl.d;
+      c.half_length = 0.5 * roll_len;
+      c.omega = rl.rpm * k_rpm;
+      c.common.material = roll_mat;
+      zmin = std::min(zmin, ctr.z - c.radius);
+      if (facets == 0 || !facet_meshes) {  // exact cylinders, or exact N-sided prisms
+        c.facets = facets;
+        cylinder_frame(c.axis, c.e1, c.e2);
+        m.cylinders.push_back(c);
+        continue;
+      }
+      MeshWall mesh = make_cylinder_mesh(c.center, c.axis, c.radius, roll_len, facets);
+      mesh.name = fmt::format("roll{}", m.meshes.size());
+      mesh.motion.axis_point = c.center;
+      mesh.motion.axis = c.axis;
+      mesh.motion.omega = c.omega;
+      mesh.common.material = roll_mat;
+      update_motion_bounds(mesh);
+      m.meshes.push_back(std::move(mesh));
     }
-    MeshWall mesh = make_cylinder_mesh(c.center, c.axis, c.radius, roll_len, facets);
-    mesh.name = fmt::format("roll{}", m.meshes.size());
-    mesh.motion.axis_point = c.center;
-    mesh.motion.axis = c.axis;
-    mesh.motion.omega = c.omega;
-    mesh.common.material = roll_mat;
-    update_motion_bounds(mesh);
-    m.meshes.push_back(std::move(mesh));
-  }
+  };
+  add_rolls(lower);
+  if (upper) add_rolls(*upper);
 
   // The feed: a rubber belt rising towards the screen, its head `drop` above the first roll's top,
   // just upstream of it so that the pellets land on the first rolls.
@@ -321,7 +409,9 @@ void build_roller_screen(const CaseContext& ctx, TomlReader& r, Model& m) {
   Factory fac;
   fac.classes = read_size_distribution(ctx, d);
   d.finish();
-  const Vec3 head = deck.world(head_offset, 0.0) + Vec3{0.0, 0.0, drop};
+  // The deck the feed lands on: the upper one where there is one.
+  const LaidDeck& fed = upper ? *upper : lower;
+  const Vec3 head = fed.frame.world(head_offset, 0.0) + Vec3{0.0, 0.0, drop};
   info.belt_head_x = head.x;
   info.belt_head_z = head.z;
   info.belt_angle_deg = beta * 180.0 / k_pi;
@@ -355,8 +445,8 @@ void build_roller_screen(const CaseContext& ctx, TomlReader& r, Model& m) {
     const double vz = belt_speed * std::sin(beta), g = 9.81;
     const double t = (vz + std::sqrt(vz * vz + 2.0 * g * drop)) / g;
     const double land = head.x + belt_speed * std::cos(beta) * t;
-    const double first = deck.world(0.0, 0.0).x - 0.5 * rolls.front().d;
-    const double last = deck.world(rolls.back().x, 0.0).x;
+    const double first = fed.top(0).x - 0.5 * fed.rolls.front().d;
+    const double last = fed.top(fed.rolls.size() - 1).x;
     if (land < first || land > last)
       f.fail("drop",
              fmt::format("the feed lands at x = {:.3f} m, off the rolls [{:.3f}, {:.3f}]", land,
@@ -365,6 +455,22 @@ void build_roller_screen(const CaseContext& ctx, TomlReader& r, Model& m) {
   }
   double dmax = 0.0;
   for (const auto& c : fac.classes) dmax = std::max(dmax, c.diameter);
+  if (upper) {  // the largest pellet must pass between the decks
+    double clear = 1e300;
+    std::size_t ku = 0, kl = 0;
+    for (std::size_t a = 0; a < upper->rolls.size(); ++a)
+      for (std::size_t b = 0; b < rolls.size(); ++b) {
+        const double c =
+            norm(upper->centre(a) - lower.centre(b)) - 0.5 * upper->rolls[a].d - 0.5 * rolls[b].d;
+        if (c < clear) clear = c, ku = a, kl = b;
+      }
+    if (clear < 1.5 * dmax)
+      r.fail("upper_deck",
+             fmt::format("the decks leave {:.1f} mm between upper roll {} and lower roll {}: "
+                         "the largest pellet ({:.1f} mm) needs 1.5 times its size to pass",
+                         1e3 * clear, ku, kl, 1e3 * dmax),
+             "raise the upper deck (height) or move it along the lower one (start)");
+  }
   const Vec3 tail = head - dir * belt_len;
   // Insertion box over the belt's last stretch before the head (`insertion_length` along it):
   // a lone pellet on a belt rising at 15 degrees rolls back down it (rolling friction 0.05 on
@@ -404,10 +510,100 @@ void build_roller_screen(const CaseContext& ctx, TomlReader& r, Model& m) {
   m.classes.insert(m.classes.end(), fac.classes.begin(), fac.classes.end());
   m.factories.push_back(fac);
 
-  // Domain around belt and deck; periodic across the width for a slice.
-  m.domain_min = Vec3{tail.x - 0.1, y_lo, zmin - 0.4};
-  m.domain_max =
-      Vec3{deck.world(rolls.back().x, 0.0).x + 0.6, y_hi, std::max(head.z, fac.box_max.z) + 0.3};
+  // The pallet car (optional): a floor moving downstream at the grate's speed from under the
+  // lower deck's last roll to the exit where the bed leaves the domain.
+  const std::size_t last = rolls.size() - 1;
+  CarInfo& car = info.car;
+  if (const toml::table* ct = r.table("car")) {
+    TomlReader cr(*ct, r.key_path("car"), r.file());
+    car.present = true;
+    car.bed_height = cr.positive("bed_height", 0.4);
+    car.floor_z = lower.top(last).z - cr.positive("drop", car.bed_height + 0.15);
+    car.x_start = lower.centre(last).x;
+    car.discharge_x = lower.top(last).x;
+    if (upper && info.upper_deck.kind == "complete")
+      car.discharge_x = std::max(car.discharge_x, upper->top(upper->rolls.size() - 1).x);
+    const std::uint64_t windows = cr.integer("windows", 3);
+    if (windows < 1 || windows > 100) cr.fail("windows", "must be 1 to 100");
+    car.windows = static_cast<int>(windows);
+    car.window_length = cr.positive("window_length", 0.15);
+    car.exit_margin = cr.positive("exit_margin", 0.1);
+    const double landing = cr.positive("landing_length", 1.5 * car.bed_height);
+    const double measured = car.windows * car.window_length;
+    const double need = car.discharge_x - car.x_start + landing + measured + car.exit_margin;
+    const double length = cr.positive("length", need);
+    if (length < need - 1e-9)
+      cr.fail("length",
+              fmt::format("{:.3f} m is shorter than the {:.3f} m the car needs: {:.3f} m to the "
+                          "discharge, landing_length {:.3f} m, {} windows of {:.3f} m and "
+                          "exit_margin {:.3f} m",
+                          length, need, car.discharge_x - car.x_start, landing, car.windows,
+                          car.window_length, car.exit_margin),
+              "lengthen the car, or shorten landing_length, the windows or exit_margin");
+    car.x_end = car.x_start + length;
+    car.window_x0 = car.x_end - car.exit_margin - measured;
+    // The grate's speed that lays the feed's product (what the lower deck's smallest gap holds
+    // back) as a bed of the nominal height at a voidage of 0.4 (a loose random packing).
+    double gmin = 1e300;
+    for (const auto& sec : info.sections)
+      for (const double g : sec.gaps) gmin = std::min(gmin, g);
+    double share = 0.0;
+    for (const auto& c : fac.classes)
+      if (c.diameter > gmin) share += c.mass_fraction;
+    const double rho = m.materials[pellet_mat].density;
+    const double nominal = info.feed_tph / 3.6 * share / (rho * 0.6 * info.width * car.bed_height);
+    car.speed = cr.positive("speed", nominal);
+    car.slab = cr.positive("slab", 0.02);
+    car.measure_interval = cr.positive("measure_interval", measured / car.speed);
+    // The bed that lies in the last window was laid at the discharge (x - discharge) / v before.
+    car.measure_from = cr.positive(
+        "measure_from", (car.x_end - car.exit_margin - car.discharge_x) / car.speed + 2.0);
+    if (car.measure_from >= m.duration)
+      cr.fail("measure_from",
+              fmt::format("the bed is measured from {:.3g} s, but the run lasts {:.3g} s (the car "
+                          "takes {:.3g} s to carry the bed from the discharge to the windows' end)",
+                          car.measure_from, m.duration,
+                          (car.x_end - car.exit_margin - car.discharge_x) / car.speed),
+              "lengthen simulation.duration, or shorten the car");
+    car.gas_velocity = cr.positive("gas_velocity", 1.0);
+    car.gas_viscosity = cr.positive("gas_viscosity", 1.81e-5);
+    car.gas_density = cr.positive("gas_density", 1.2);
+    car.sphericity = cr.positive("sphericity", 1.0);
+    if (car.sphericity > 1.0) cr.fail("sphericity", "must lie in (0, 1]");
+    car.tortuosity_exponent = cr.positive("tortuosity_exponent", 0.5, true);
+    const std::uint16_t car_mat = material_or(ctx, cr, "material", "steel");
+    cr.finish();
+    RectWall floor;
+    floor.center = Vec3{0.5 * (car.x_start + car.x_end), roll_y, car.floor_z};
+    floor.normal = Vec3{0.0, 0.0, 1.0};
+    floor.u = Vec3{1.0, 0.0, 0.0};
+    floor.half_u = 0.5 * length;
+    floor.half_v = 0.5 * roll_len;
+    floor.surface_velocity = Vec3{car.speed, 0.0, 0.0};
+    floor.common.material = car_mat;
+    m.rects.push_back(floor);
+    // Its upstream end: a still plate from the floor up to under the last roll (what passes the
+    // last gap falls upstream of it, what rides over the last roll downstream).
+    const double plate_top = lower.centre(last).z - 0.5 * rolls[last].d - 0.005;
+    if (plate_top > car.floor_z) {
+      RectWall back;
+      back.normal = Vec3{1.0, 0.0, 0.0};
+      back.u = Vec3{0.0, 0.0, 1.0};
+      back.half_u = 0.5 * (plate_top - car.floor_z);
+      back.half_v = 0.5 * roll_len;
+      back.center = Vec3{car.x_start, roll_y, car.floor_z + back.half_u};
+      back.common.material = car_mat;
+      m.rects.push_back(back);
+    }
+  }
+
+  // Domain around belt, decks and car; periodic across the width for a slice.
+  double x_hi = lower.top(last).x + 0.6;
+  if (upper) x_hi = std::max(x_hi, upper->top(upper->rolls.size() - 1).x + 0.6);
+  if (car.present) x_hi = std::max(x_hi, car.x_end + 0.3);
+  m.domain_min =
+      Vec3{tail.x - 0.1, y_lo, std::min(zmin - 0.4, car.present ? car.floor_z - 0.2 : 0.0)};
+  m.domain_max = Vec3{x_hi, y_hi, std::max(head.z, fac.box_max.z) + 0.3};
   m.periodic = {false, slice, false};
 
   // Side guides (planes facing inwards), or a frictionless symmetry wall at mid-width.
@@ -439,7 +635,7 @@ void build_roller_screen(const CaseContext& ctx, TomlReader& r, Model& m) {
     m.sinks.push_back({name, {box}});
     info.streams.push_back({name, kind});
   };
-  auto centre = [&](std::size_t k) { return deck.world(rolls[k].x, -0.5 * rolls[k].d); };
+  auto centre = [&](std::size_t k) { return lower.centre(k); };
   add_box("spill", "spill", m.domain_min.x, centre(0).x - 0.5 * rolls[0].d,
           centre(0).z - 0.5 * rolls[0].d - 0.02);
   for (std::size_t k = 0; k < specs.size(); ++k) {
@@ -447,8 +643,8 @@ void build_roller_screen(const CaseContext& ctx, TomlReader& r, Model& m) {
                              : specs[k].stream == "undersize"        ? "undersize"
                              : specs[k].stream == "oversize"         ? "oversize"
                                                                      : "onsize";
-    const std::size_t a = first_roll[k];
-    const std::size_t b = k + 1 < specs.size() ? first_roll[k + 1] : rolls.size() - 1;
+    const std::size_t a = lower.first_roll[k];
+    const std::size_t b = k + 1 < specs.size() ? lower.first_roll[k + 1] : rolls.size() - 1;
     // Four boxes per gap, stepped down under the inclined line of the two axes (each topped at
     // the line's height at its downstream end), so a pellet is taken within a few mm of it.
     for (std::size_t q = a; q < b; ++q)
@@ -463,8 +659,14 @@ void build_roller_screen(const CaseContext& ctx, TomlReader& r, Model& m) {
   // the neighbouring streams take over: upstream of the first centre is the first gap's stream...
   add_box(specs.front().stream, "", centre(0).x - 0.5 * rolls[0].d, centre(0).x,
           centre(0).z - 0.5 * rolls[0].d);
-  add_box("oversize", "oversize", centre(rolls.size() - 1).x, m.domain_max.x,
-          centre(rolls.size() - 1).z);
+  if (car.present) {  // what the car carries out is the product
+    const SinkBox box{Vec3{car.x_end, y_lo, m.domain_min.z},
+                      Vec3{m.domain_max.x, y_hi, m.domain_max.z}};
+    m.sinks.push_back({"car", {box}});
+    info.streams.push_back({"car", "onsize"});
+  } else {
+    add_box("oversize", "oversize", centre(last).x, m.domain_max.x, centre(last).z);
+  }
   read_plant(r, info);
 }
 

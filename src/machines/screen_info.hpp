@@ -62,6 +62,41 @@ struct PlantFigure {
   std::string note;
 };
 
+// An upper deck above the lower one (a double-deck roller screen): what passes its gaps falls
+// onto the lower deck; its end drops onto the lower deck (partial) or beyond the lower deck's end
+// (complete).
+struct UpperDeckInfo {
+  bool present = false;
+  std::string kind;  // "partial" or "complete"
+  double inclination_deg = 0.0;
+  double height = 0.0;  // m, from the lower deck's roll tops up to its first roll's top
+  double start = 0.0;   // m, along the lower deck from its first roll to under this one's
+  std::vector<ScreenSection> sections;
+  int rolls = 0;
+  double deck_length = 0.0;  // m, first to last roll centre
+};
+
+// A pallet car under the discharge: a floor moving downstream (+x) at the grate's speed between
+// side walls (the screen's guides, or the periodic slice), from under the lower deck's last roll
+// to its exit, where the bed leaves the domain (the sink "car"). The bed is measured in
+// `windows` windows of `window_length` along the car ending `exit_margin` before the exit.
+struct CarInfo {
+  bool present = false;
+  double speed = 0.0;                 // m/s
+  double bed_height = 0.0;            // m, nominal (sets the default speed)
+  double floor_z = 0.0;               // m, world height of the floor
+  double x_start = 0.0, x_end = 0.0;  // m, world x of the floor's ends
+  double discharge_x = 0.0;           // m, the last discharging roll's top
+  int windows = 3;
+  double window_length = 0.15, exit_margin = 0.1;
+  double window_x0 = 0.0;         // m, the first window's upstream end
+  double slab = 0.02;             // m, the layers' height
+  double measure_from = 0.0;      // s, the first snapshot measured
+  double measure_interval = 0.0;  // s, between the snapshots measured
+  double gas_velocity = 1.0, gas_viscosity = 1.81e-5, gas_density = 1.2;  // Ergun
+  double sphericity = 1.0, tortuosity_exponent = 0.5;                     // Kozeny-Carman
+};
+
 struct ScreenInfo {
   bool present = false;
   std::string domain;            // full, half, slice
@@ -80,6 +115,8 @@ struct ScreenInfo {
   double belt_head_x = 0.0, belt_head_z = 0.0;
   double belt_angle_deg = 0.0, belt_length = 0.0, belt_speed = 0.0;
   double drop = 0.0, head_offset = 0.0;
+  UpperDeckInfo upper_deck;
+  CarInfo car;
   std::string plant_source;  // where the plant figures come from
   std::vector<PlantFigure> plant;
 };

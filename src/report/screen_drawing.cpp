@@ -36,7 +36,12 @@ struct Roll {
 
 // What the drawing needs of the model, in the side view (looking along +y, across the screen).
 struct Scene {
-  std::vector<Roll> rolls;
+  std::vector<Roll> rolls;        // the lower deck's (the one with the chutes), downhill
+  std::vector<Roll> upper_rolls;  // an upper deck's, downhill
+  double upper_theta = 0.0;
+  P upper_normal{0.0, 1.0};
+  bool car = false;
+  P floor_a, floor_b, back_top;  // the pallet car's floor and its upstream plate's top
   struct Box {
     P lo, hi;
     std::string colour;
@@ -53,7 +58,9 @@ Scene scene_of(const Model& m) {
   sc.theta = s.inclination_deg * k_pi / 180.0;
   sc.down = {std::cos(sc.theta), -std::sin(sc.theta)};
   sc.normal = {std::sin(sc.theta), std::cos(sc.theta)};
-  for (const auto& c : m.cylinders) sc.rolls.push_back({{c.center.x, c.center.z}, c.radius});
+  // The builder adds the lower deck's rolls first, then the upper deck's, before any other wall.
+  std::vector<Roll> all;
+  for (const auto& c : m.cylinders) all.push_back({{c.center.x, c.center.z}, c.radius});
   for (const auto& mesh : m.meshes) {  // faceted rolls built as meshes: their bounding circle
     if (mesh.vertices.empty()) continue;
     P c{0, 0};
@@ -61,10 +68,25 @@ Scene scene_of(const Model& m) {
     c = c * (1.0 / static_cast<double>(mesh.vertices.size()));
     double r = 0.0;
     for (const auto& v : mesh.vertices) r = std::max(r, std::hypot(v.x - c.x, v.z - c.z));
-    sc.rolls.push_back({c, r});
+    all.push_back({c, r});
   }
-  std::sort(sc.rolls.begin(), sc.rolls.end(),
-            [](const Roll& a, const Roll& b) { return a.c.x < b.c.x; });
+  const auto nl = std::min(all.size(), static_cast<std::size_t>(std::max(0, s.rolls)));
+  const auto nu = std::min(all.size() - nl, static_cast<std::size_t>(s.upper_deck.rolls));
+  sc.rolls.assign(all.begin(), all.begin() + static_cast<long>(nl));
+  sc.upper_rolls.assign(all.begin() + static_cast<long>(nl),
+                        all.begin() + static_cast<long>(nl + nu));
+  auto downhill = [](const Roll& a, const Roll& b) { return a.c.x < b.c.x; };
+  std::sort(sc.rolls.begin(), sc.rolls.end(), downhill);
+  std::sort(sc.upper_rolls.begin(), sc.upper_rolls.end(), downhill);
+  sc.upper_theta = s.upper_deck.inclination_deg * k_pi / 180.0;
+  sc.upper_normal = {std::sin(sc.upper_theta), std::cos(sc.upper_theta)};
+  if (s.car.present && !sc.rolls.empty()) {
+    sc.car = true;
+    sc.floor_a = {s.car.x_start, s.car.floor_z};
+    sc.floor_b = {s.car.x_end, s.car.floor_z};
+    const Roll& l = sc.rolls.back();
+    sc.back_top = {s.car.x_start, std::max(s.car.floor_z, l.c.z - l.r - 0.005)};
+  }
   std::map<std::string, std::string> colour;
   int onsize = 0;
   for (const auto& st : s.streams)
@@ -127,6 +149,16 @@ void draw_screen(std::string& svg, const Scene& sc, const View& v, double chute_
         f1(v.X(b.lo.x)), f1(v.Y(b.hi.z)), f1((b.hi.x - b.lo.x) * v.px), f1((b.hi.z - lo) * v.px),
         b.colour);
   }
+  for (const auto& r : sc.upper_rolls)
+    svg += fmt::format(
+        "<circle cx=\"{}\" cy=\"{}\" r=\"{}\" fill=\"#c8c8c8\" stroke=\"#555\" "
+        "stroke-width=\"{}\"/>",
+        f1(v.X(r.c.x)), f1(v.Y(r.c.z)), fmt::format("{:.2f}", r.r * v.px),
+        v.px > 1000 ? "1.2" : "0.6");
+  if (sc.car) {
+    line(svg, v, sc.floor_a, sc.floor_b, "stroke=\"#6b4f2a\" stroke-width=\"4\"");
+    line(svg, v, sc.floor_a, sc.back_top, "stroke=\"#6b4f2a\" stroke-width=\"2\"");
+  }
   for (const auto& r : sc.rolls)
     svg += fmt::format(
         "<circle cx=\"{}\" cy=\"{}\" r=\"{}\" fill=\"#c8c8c8\" stroke=\"#555\" "
@@ -175,6 +207,15 @@ std::string screen_drawing_svg(const Model& m, double width_px) {
   double x1 = last.c.x + last.r + 0.45;
   double z_top = std::max({sc.belt_head.z, sc.plate_b.z, first.c.z + first.r}) + 0.30;
   double z_bot = last.c.z - last.r - 0.25;
+  if (!sc.upper_rolls.empty()) {
+    const Roll& u = sc.upper_rolls.back();
+    x1 = std::max(x1, u.c.x + u.r + 0.45);
+    z_top = std::max(z_top, sc.upper_rolls.front().c.z + sc.upper_rolls.front().r + 0.30);
+  }
+  if (sc.car) {
+    x1 = std::max(x1, sc.floor_b.x + 0.15);
+    z_bot = std::min(z_bot, sc.floor_a.z - 0.12);
+  }
   View main{x0, z_top, (width_px - 2 * pad) / (x1 - x0), pad, pad + 28, width_px - 2 * pad, 0};
   main.h = (z_top - z_bot) * main.px;
 
@@ -236,8 +277,12 @@ std::string screen_drawing_svg(const Model& m, double width_px) {
       const Roll& r0 = sc.rolls[std::min(k, sc.rolls.size() - 1)];
       k += static_cast<std::size_t>(sec.rolls);
       const Roll& r1 = sc.rolls[std::min(k, sc.rolls.size() - 1)];
-      const double lift = 0.07 + 0.15 * static_cast<double>(q % 2);
-      const P p0 = r0.c + sc.normal * (r0.r + lift), p1 = r1.c + sc.normal * (r1.r + lift);
+      // (Under the rolls where an upper deck stands above them.)
+      const double lift =
+          (0.07 + 0.15 * static_cast<double>(q % 2)) * (sc.upper_rolls.empty() ? 1.0 : -1.0);
+      const double side = sc.upper_rolls.empty() ? 1.0 : -1.0;
+      const P p0 = r0.c + sc.normal * (side * r0.r + lift),
+              p1 = r1.c + sc.normal * (side * r1.r + lift);
       std::string kind = "onsize";
       for (const auto& st : s.streams)
         if (st.sink == sec.stream) kind = st.kind;
@@ -255,18 +300,51 @@ std::string screen_drawing_svg(const Model& m, double width_px) {
       const double ang = sc.theta * 180.0 / k_pi;  // SVG turns clockwise: down the deck
       svg += fmt::format(
           "<text transform=\"translate({},{}) rotate({:.2f})\" text-anchor=\"middle\" "
-          "fill=\"{}\"><tspan x=\"0\" dy=\"-20\">{}{}: gaps {}</tspan><tspan x=\"0\" "
+          "fill=\"{}\"><tspan x=\"0\" dy=\"{}\">{}{}: gaps {}</tspan><tspan x=\"0\" "
           "dy=\"14\">{:.3f} m, Ø {} mm, {:.4g} rpm</tspan></text>",
-          f1(main.X(mid.x)), f1(main.Y(mid.z)), ang, col, esc(sec.name),
+          f1(main.X(mid.x)), f1(main.Y(mid.z)), ang, col, side > 0.0 ? "-20" : "16", esc(sec.name),
           sec.stream == sec.name ? std::string() : " → " + esc(sec.stream), esc(gaps),
           sec.built_length, mm(sec.roll_diameter), sec.speed_rpm);
     }
   }
-  // The feed and the oversize.
+  // The upper deck's sections: a bracket above its rolls (what passes falls onto the lower deck).
+  if (!sc.upper_rolls.empty()) {
+    std::size_t k = 0;
+    for (const ScreenSection& sec : s.upper_deck.sections) {
+      const Roll& r0 = sc.upper_rolls[std::min(k, sc.upper_rolls.size() - 1)];
+      k += static_cast<std::size_t>(sec.rolls);
+      const Roll& r1 = sc.upper_rolls[std::min(k, sc.upper_rolls.size() - 1)];
+      const P p0 = r0.c + sc.upper_normal * (r0.r + 0.07),
+              p1 = r1.c + sc.upper_normal * (r1.r + 0.07);
+      const std::string col = "#555";
+      line(svg, main, p0, p1, "stroke=\"" + col + "\" stroke-width=\"3\"");
+      std::string gaps;
+      std::map<double, int> count;
+      for (double g : sec.gaps) ++count[g];
+      for (const auto& [g, n] : count)
+        gaps += (gaps.empty() ? "" : " + ") + fmt::format("{} × {} mm", n, mm(g));
+      const P mid = (p0 + p1) * 0.5;
+      svg += fmt::format(
+          "<text transform=\"translate({},{}) rotate({:.2f})\" text-anchor=\"middle\" "
+          "fill=\"{}\"><tspan x=\"0\" dy=\"-20\">upper deck ({}), {}: gaps {}</tspan><tspan "
+          "x=\"0\" dy=\"14\">{:.3f} m, Ø {} mm, {:.4g} rpm; what passes falls onto the lower "
+          "deck</tspan></text>",
+          f1(main.X(mid.x)), f1(main.Y(mid.z)), sc.upper_theta * 180.0 / k_pi, col,
+          esc(s.upper_deck.kind), esc(sec.name), esc(gaps), sec.built_length, mm(sec.roll_diameter),
+          sec.speed_rpm);
+    }
+  }
+  // The feed, and the oversize or the pallet car.
   text(svg, main.X(sc.belt_tail.x), main.Y(sc.belt_tail.z) + 18,
        fmt::format("feed belt {:.3g} m/s at {:.3g}°", s.belt_speed, s.belt_angle_deg));
-  text(svg, main.X(last.c.x + last.r) + 8, main.Y(last.c.z - last.r) + 36, "oversize →",
-       "fill=\"" + stream_colour("oversize", 0) + "\"");
+  if (sc.car)
+    text(
+        svg, main.X(sc.floor_a.x) + 8, main.Y(sc.floor_a.z) + 18,
+        fmt::format("pallet car {:.3g} m/s →, nominal bed {:.3g} m", s.car.speed, s.car.bed_height),
+        "fill=\"#6b4f2a\"");
+  else
+    text(svg, main.X(last.c.x + last.r) + 8, main.Y(last.c.z - last.r) + 36, "oversize →",
+         "fill=\"" + stream_colour("oversize", 0) + "\"");
   // Inclination, past the deck's end: the roll tops' line carried on downhill beside a
   // horizontal, with the angle between them.
   {
@@ -328,19 +406,26 @@ std::string screen_drawing_svg(const Model& m, double width_px) {
   svg += frame(feed, "the feed end");
   draw_screen(svg, sc, feed, first.c.z - first.r - 0.05, "pd-clip-feed");
   {
+    // The deck the feed lands on: the upper one where there is one.
+    const bool on_upper = !sc.upper_rolls.empty();
+    const Roll& fed = on_upper ? sc.upper_rolls.front() : first;
+    const P fed_n = on_upper ? sc.upper_normal : sc.normal;
+    const P fed_down = on_upper ? P{std::cos(sc.upper_theta), -std::sin(sc.upper_theta)} : sc.down;
+    const P top = fed.c + fed_n * fed.r;  // its first roll's top
     // drop: from the belt's head straight down to the deck plane (the rolls' tops).
-    const P foot = P{0.0, 0.0} + sc.down * s.head_offset;  // the first roll's top is the origin
+    const P foot = top + fed_down * s.head_offset;
     dimension(svg, feed, sc.belt_head, foot, fmt::format("drop {:.3g} m", s.drop), -8, 0, "end");
-    line(svg, feed, foot - sc.down * 0.05, foot + sc.down * 0.25,
+    line(svg, feed, foot - fed_down * 0.05, foot + fed_down * 0.25,
          "stroke=\"#1f4e9c\" stroke-dasharray=\"4 3\"");
     // head_offset: along the deck from the first roll's top to the foot of the drop.
-    const P o = P{0.0, 0.0} + sc.normal * 0.03, f = foot + sc.normal * 0.03;
-    line(svg, feed, P{0.0, 0.0}, o, "stroke=\"#1f4e9c\"");
+    const P o = top + fed_n * 0.03, f = foot + fed_n * 0.03;
+    line(svg, feed, top, o, "stroke=\"#1f4e9c\"");
     line(svg, feed, foot, f, "stroke=\"#1f4e9c\"");
     dimension(svg, feed, o, f, fmt::format("head_offset {:.3g} m", s.head_offset), 0, -8);
     text(svg, feed.X(sc.belt_head.x) - 8, feed.Y(sc.belt_head.z) - 8, "belt's head",
          "text-anchor=\"end\"");
-    text(svg, feed.X(first.c.x), feed.Y(first.c.z) + 4, "roll 1", "text-anchor=\"middle\"");
+    text(svg, feed.X(fed.c.x), feed.Y(fed.c.z) + 4, on_upper ? "upper roll 1" : "roll 1",
+         on_upper ? "text-anchor=\"middle\" font-size=\"10\"" : "text-anchor=\"middle\"");
   }
 
   // --- Inset: one gap ------------------------------------------------------------------------

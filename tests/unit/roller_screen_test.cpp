@@ -221,3 +221,111 @@ TEST(RollerScreen, PlantFiguresAreReadAndChecked) {
 }
 
 }  // namespace
+
+namespace {
+
+fs::path ddrs_case() {
+  return fs::path(PDEM_SOURCE_DIR) / "cases" / "ddrs_actual.toml";
+}
+
+std::string ddrs_error(const std::vector<std::string>& sets) {
+  try {
+    pdem::load_case(ddrs_case().string(), sets);
+  } catch (const pdem::CaseError& e) {
+    return e.key() + ": " + e.what();
+  }
+  ADD_FAILURE() << "the double deck was accepted";
+  return {};
+}
+
+TEST(RollerScreen, DoubleDeckStandsAboveTheLowerOneAndFeedsTheCar) {
+  const auto c = pdem::load_case(ddrs_case().string());
+  const auto& m = c.model;
+  const auto& s = m.screen;
+  ASSERT_TRUE(s.upper_deck.present);
+  ASSERT_TRUE(s.car.present);
+  // The lower deck: 2.5 m of 8.2 mm gaps between 94 mm rolls (pitch 102.2 mm: 24 gaps); the
+  // partial upper deck: 1.25 m of 18 mm gaps (pitch 112 mm: 11 gaps), both at 21 degrees.
+  EXPECT_EQ(s.rolls, 25);
+  EXPECT_EQ(s.upper_deck.rolls, 12);
+  ASSERT_EQ(m.cylinders.size(), 37u);
+  const double th = 21.0 * M_PI / 180.0;
+  const pdem::Vec3 down{std::cos(th), 0.0, -std::sin(th)}, up{std::sin(th), 0.0, std::cos(th)};
+  for (std::size_t k = 1; k < 37; ++k) {
+    if (k == 25) continue;  // the upper deck's first roll
+    const auto& a = m.cylinders[k - 1];
+    const auto& b = m.cylinders[k];
+    EXPECT_NEAR(pdem::dot(b.center - a.center, down), 0.094 + (k < 25 ? 0.0082 : 0.018), 1e-12)
+        << k;
+    EXPECT_NEAR(pdem::dot(b.center - a.center, up), 0.0, 1e-12) << k;
+    EXPECT_NEAR(b.omega, 108.0 * 2.0 * M_PI / 60.0, 1e-12);
+  }
+  // The upper deck's first roll stands `height` (0.25 m) straight above the lower deck's first.
+  const pdem::Vec3 lift = m.cylinders[25].center - m.cylinders[0].center;
+  EXPECT_NEAR(lift.x, 0.0, 1e-12);
+  EXPECT_NEAR(lift.z, 0.25, 1e-12);
+  // The car: a floor 0.55 m (bed 0.4 + 0.15) below the lower deck's last roll top, moving
+  // downstream at the speed that lays the feed's product (what the 8.2 mm gaps hold back) 0.4 m
+  // deep at a voidage of 0.4 over the 4 m width.
+  const auto& last = m.cylinders[24];
+  const double last_top = last.center.z + last.radius * std::cos(th);  // centre + radius * up
+  EXPECT_NEAR(s.car.floor_z, last_top - 0.55, 1e-12);
+  double share = 0.0;
+  for (const auto& k : m.factories[0].classes)
+    if (k.diameter > 0.0082) share += k.mass_fraction;
+  EXPECT_GT(share, 0.9);
+  const double speed = 1144e3 / 3600.0 * share / (3150.0 * 0.6 * 4.0 * 0.4);
+  EXPECT_NEAR(s.car.speed, speed, 1e-12);
+  bool floor = false;
+  for (const auto& r : m.rects)
+    if (r.normal.z == 1.0 && std::fabs(r.center.z - s.car.floor_z) < 1e-12) {
+      floor = true;
+      EXPECT_NEAR(r.surface_velocity.x, speed, 1e-15);
+      EXPECT_NEAR(r.center.x - r.half_u, s.car.x_start, 1e-12);
+      EXPECT_NEAR(r.center.x + r.half_u, s.car.x_end, 1e-12);
+    }
+  EXPECT_TRUE(floor);
+  // The windows end exit_margin before the exit and start past the landing (1.5 bed heights).
+  EXPECT_NEAR(s.car.window_x0 + 3 * 0.15 + 0.1, s.car.x_end, 1e-12);
+  EXPECT_GE(s.car.window_x0, s.car.discharge_x + 0.6 - 1e-12);
+  // Streams: spill, the lower deck's undersize, and the car (the product); no oversize.
+  ASSERT_EQ(s.streams.size(), 3u);
+  EXPECT_EQ(s.streams[2].sink, "car");
+  EXPECT_EQ(s.streams[2].kind, "onsize");
+  for (const auto& st : s.streams) EXPECT_NE(st.kind, "oversize");
+  // The car's bed is measured from particle snapshots, one per new bed in the windows.
+  EXPECT_EQ(m.output.particles_csv, "particles.csv");
+  EXPECT_NEAR(m.output.particles_interval, 0.45 / speed, 1e-12);
+}
+
+TEST(RollerScreen, CompleteUpperDeckDischargesBeyondTheLowerOne) {
+  const auto c =
+      pdem::load_case(ddrs_case().string(), {"screen.upper_deck.kind=\"complete\"",
+                                             "screen.upper_deck.sections.upper.length=2.6",
+                                             "screen.upper_deck.sections.upper.gap_mm=12.5"});
+  const auto& s = c.model.screen;
+  EXPECT_EQ(s.upper_deck.rolls, 25);  // 2.6 m of 106.5 mm pitches: 24 gaps
+  const auto& upper_last = c.model.cylinders.back();
+  EXPECT_GT(upper_last.center.x, c.model.cylinders[24].center.x);
+  // The car's windows start past the upper deck's discharge, which lies beyond the lower one's.
+  EXPECT_GT(s.car.discharge_x, c.model.cylinders[24].center.x);
+  EXPECT_GE(s.car.window_x0, s.car.discharge_x + 0.6 - 1e-12);
+}
+
+TEST(RollerScreen, DoubleDecksThatCannotWorkAreRefused) {
+  auto has = [](const std::string& e, const std::string& what) {
+    return e.find(what) != std::string::npos;
+  };
+  EXPECT_TRUE(has(ddrs_error({"screen.upper_deck.sections.upper.length=2.6"}),
+                  "must end above the lower deck"));
+  EXPECT_TRUE(has(ddrs_error({"screen.upper_deck.kind=\"complete\""}),
+                  "discharges beyond the lower deck's end"));
+  EXPECT_TRUE(has(ddrs_error({"screen.upper_deck.kind=\"half\""}), "unknown upper deck"));
+  // 0.12 m between the roll tops leaves 0.12 cos(21°) - 0.094 = 18 mm under the upper rolls.
+  EXPECT_TRUE(has(ddrs_error({"screen.upper_deck.height=0.12"}), "needs 1.5 times its size"));
+  EXPECT_TRUE(has(ddrs_error({"screen.upper_deck.sections.upper.stream=\"fines\""}), "no chutes"));
+  EXPECT_TRUE(has(ddrs_error({"screen.car.length=0.5"}), "shorter than"));
+  EXPECT_TRUE(has(ddrs_error({"simulation.duration=5"}), "screen.car.measure_from"));
+}
+
+}  // namespace
