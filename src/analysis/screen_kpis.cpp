@@ -11,6 +11,7 @@
 #include <map>
 #include <stdexcept>
 
+#include "analysis/car_bed.hpp"
 #include "analysis/steady_state.hpp"
 #include "io/atomic_file.hpp"
 #include "io/csv_table.hpp"
@@ -456,6 +457,15 @@ nlohmann::json screen_kpis(const std::filesystem::path& dir, std::string* warnin
     j["size_distributions"] = psd;
   }
   if (sc.contains("plant")) j["plant_comparison"] = plant_comparison(sc["plant"], j);
+  if (sc.contains("car")) {  // the bed the decks lay on the pallet car (bed.json)
+    try {
+      j["bed"] = car_bed(dir);
+    } catch (const std::exception& e) {
+      j["bed"] = nullptr;
+      if (warning)
+        *warning += std::string(warning->empty() ? "" : "; ") + "no bed measured: " + e.what();
+    }
+  }
   write_file_atomic(dir / "kpis.json", j.dump(2) + "\n");
   if (warning && !j["window"]["steady"].get<bool>())
     *warning += std::string(warning->empty() ? "" : "; ") +

@@ -56,6 +56,11 @@ StreamSizes stream_sizes(const CsvTable& collected, const nlohmann::json& run,
                          const nlohmann::json& kpis);
 nlohmann::json stream_sizes_chart(const StreamSizes& sizes);
 
+// The section on the bed a double-deck feeder lays on the pallet car (car_bed_section.cpp), from
+// bed.json and bed_section.csv.
+void car_bed_section(Page& page, const std::filesystem::path& dir, const nlohmann::json& run,
+                     const nlohmann::json& kpis);
+
 // --- Run charts (run_charts.cpp) ---------------------------------------------------------------
 
 // Colour of a stream in every chart: by kind, on-size chutes in shades of green.

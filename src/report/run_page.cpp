@@ -492,6 +492,7 @@ void build_run_page(Page& page, const fs::path& dir, const json& run) {
     } else {
       page.text("No collected.csv, or nothing collected over the window.");
     }
+    if (run["screen"].contains("car")) car_bed_section(page, dir, run, kpis);
     indices_section(page, kpis);
     if (kpis.contains("window")) {
       const json& w = kpis["window"];
