@@ -169,11 +169,13 @@ nlohmann::json car_bed(const std::filesystem::path& dir) {
   const std::filesystem::path table = dir / c.value("particles_csv", std::string("particles.csv"));
   std::vector<Snapshot> snaps = read_snapshots(table);
   // The snapshots measured: from measure_from on, each at least measure_interval after the last
-  // one taken (so each brings a new bed into the windows).
+  // one taken (so each brings a new bed into the windows). A snapshot is taken at the first step
+  // past its time: 1 % of the interval allows for that.
   std::vector<Snapshot*> use;
+  const double slack = 0.01 * spec.measure_interval;
   for (auto& s : snaps)
-    if (s.t >= spec.measure_from - 1e-9 &&
-        (use.empty() || s.t - use.back()->t >= spec.measure_interval - 1e-9))
+    if (s.t >= spec.measure_from - slack &&
+        (use.empty() || s.t - use.back()->t >= spec.measure_interval - slack))
       use.push_back(&s);
   if (use.empty())
     throw std::runtime_error(fmt::format(

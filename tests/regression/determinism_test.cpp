@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // Bit-for-bit reproducibility: a 2 000-pellet settling case (JKR + rolling friction, walls) gives
 // byte-identical particle CSVs with 1, 2 and 4 threads (no atomics on force sums: nothing sums
-// floating-point values across threads; see ARCHITECTURE.md, "step()").
+// floating-point values across threads; see ARCHITECTURE.md, "The step").
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 

@@ -154,3 +154,95 @@ TEST(ScreenChecks, WiderUndersizeGapRaisesFreAndReturnLowersPse) {
 }
 
 }  // namespace
+
+namespace {
+
+// A double-deck slice: a partial upper deck of 14 mm gaps over a lower deck of 8 mm gaps, onto a
+// pallet car moving at 0.1 m/s; the bed measured from 5 s, snapshots every 0.5 s.
+std::string mini_double_deck() {
+  return fmt::format(R"([simulation]
+duration = 7.0
+dt = "auto"
+seed = 5
+[contact]
+model = "hertz_mindlin_jkr"
+rolling = "constant_torque"
+[screen]
+materials = "{}/data/materials.toml"
+inclination_deg = 20.0
+width = 1.8
+domain = "slice"
+slice_width = 0.05
+[screen.sections.undersize]
+length = 0.6
+gap_mm = 8.0
+[screen.upper_deck]
+kind = "partial"
+height = 0.12
+[screen.upper_deck.sections.upper]
+length = 0.3
+gap_mm = 14.0
+[screen.car]
+speed = 0.1
+bed_height = 0.05
+windows = 2
+window_length = 0.05
+exit_margin = 0.03
+measure_from = 5.0
+measure_interval = 0.5
+slab = 0.01
+[screen.feed]
+rate_tph = 54.0
+belt_length = 0.4
+size_distribution = {{ classes_mm = [6.0, 7.0, 8.5, 9.5, 11.0, 13.0, 16.0], mass_fractions = [1, 1, 1, 1, 1, 1, 1] }}
+[output]
+streams_interval = 0.25
+particles_interval = 0.5
+)",
+                     PDEM_SOURCE_DIR);
+}
+
+// The car drags its bed along at its own speed, what it carries out is the product, and the bed
+// is measured.
+TEST(ScreenChecks, ThePalletCarCarriesItsBedAtItsSpeed) {
+  const Result r = run_screen("double_deck", mini_double_deck());
+  expect_exact_balance(r);
+  EXPECT_GT(collected(r, "car"), 0.05);
+  EXPECT_GT(collected(r, "undersize"), 0.0);
+  EXPECT_FALSE(r.run["balance"]["collected_kg"].contains("oversize"));
+  // The pellets lying on the floor in the windows at the last snapshot move with it (friction
+  // and adhesion hold the bed's bottom: within 5 % of 0.1 m/s).
+  const auto& car = r.run["screen"]["car"];
+  const double floor = car["floor_z_m"], x0 = car["window_x0_m"];
+  const double x1 = x0 + 2 * car["window_length_m"].get<double>();
+  const fs::path dir = fs::temp_directory_path() / "pdem_screen_checks" / "double_deck" / "out";
+  std::ifstream in(dir / "particles.csv");
+  std::string line;
+  std::getline(in, line);  // t,id,x,y,z,vx,...,radius
+  double vx_sum = 0.0, t_last = -1.0;
+  int n = 0;
+  while (std::getline(in, line)) {
+    double v[18];
+    const char* p = line.c_str();
+    for (double& x : v) {
+      char* end = nullptr;
+      x = std::strtod(p, &end);
+      p = *end == ',' ? end + 1 : end;
+    }
+    if (v[0] != t_last) vx_sum = 0.0, n = 0, t_last = v[0];  // keep the last snapshot's
+    if (v[2] > x0 && v[2] < x1 && v[4] - v[17] < floor + 1e-3) vx_sum += v[5], ++n;
+  }
+  ASSERT_GT(n, 5);
+  EXPECT_NEAR(vx_sum / n, 0.1, 0.005);
+  // The bed: measured in 2 windows of each snapshot from 5 s on, every 0.5 s.
+  ASSERT_TRUE(r.kpis["bed"].is_object());
+  EXPECT_EQ(r.kpis["bed"]["windows"].get<int>(), 2 * 5);
+  EXPECT_GT(r.kpis["bed"]["bed_height_m"].get<double>(), 0.01);
+  EXPECT_GT(r.kpis["bed"]["voidage"].get<double>(), 0.25);
+  EXPECT_LT(r.kpis["bed"]["voidage"].get<double>(), 0.6);
+  EXPECT_TRUE(fs::exists(dir / "bed.json"));
+  EXPECT_TRUE(fs::exists(dir / "bed_profile.csv"));
+  EXPECT_TRUE(fs::exists(dir / "bed_section.csv"));
+}
+
+}  // namespace
