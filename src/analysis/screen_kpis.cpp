@@ -91,6 +91,100 @@ nlohmann::json finite_or_null(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nullptr;
 }
 
+// A double-deck screen's indices deck by deck, from collected.csv's `through_upper` (what fell
+// through the upper deck's gaps) over the window [t0, t1), per screen. The upper deck: what it
+// passes onto the lower deck and what rides over its end, and its cut. The lower deck: fed what
+// passed the upper deck and, under a partial upper deck, what rode over its end too; its
+// undersize is the screen's, its product what of the car's load it fed.
+nlohmann::json deck_indices(const std::filesystem::path& dir, const Flows& f, bool partial,
+                            double t0, double t1, double scale) {
+  const CsvTable c(dir / "collected.csv");
+  if (!c.has("through_upper")) return nullptr;
+  const std::size_t ct = c.column("t"), cs = c.column("sink"), cc = c.column("class"),
+                    cm = c.column("mass_kg"), cu = c.column("through_upper");
+  std::map<std::string, std::string> kind;
+  for (std::size_t k = 0; k < f.streams.size(); ++k) kind[f.streams[k]] = f.kinds[k];
+  // kg by [passed the upper deck][stream kind][class].
+  const std::size_t nc = f.class_d.size();
+  std::map<std::string, std::vector<double>> kg[2];
+  for (std::size_t r = 0; r < c.rows(); ++r) {
+    const double t = c.number(r, ct);
+    const double cls = c.number(r, cc);
+    if (t < t0 || t >= t1 || cls < 0 || static_cast<std::size_t>(cls) >= nc) continue;
+    const auto it = kind.find(c.text(r, cs));
+    if (it == kind.end() || it->second == "spill") continue;
+    auto& v = kg[c.number(r, cu) != 0.0 ? 1 : 0][it->second];
+    v.resize(nc, 0.0);
+    v[static_cast<std::size_t>(cls)] += c.number(r, cm);
+  }
+  const double per_kg = 1e-3 / ((t1 - t0) / 3600.0) * scale;  // kg in the window -> t/h
+  // t/h of the pellets that passed the upper deck (1), did not (0) or either (-1), of a stream
+  // kind (or all: ""), of a size category (or all: -1).
+  auto tph = [&](int passed, const std::string& k, int cat) {
+    double s = 0.0;
+    for (int q = 0; q < 2; ++q) {
+      if (passed >= 0 && q != passed) continue;
+      for (const auto& [kk, v] : kg[q]) {
+        if (!k.empty() && kk != k) continue;
+        for (std::size_t cl = 0; cl < v.size(); ++cl)
+          if (cat < 0 || f.class_cat[cl] == cat) s += v[cl];
+      }
+    }
+    return s * per_kg;
+  };
+  auto ratio = [](double a, double b) {
+    return finite_or_null(b > 0.0 ? a / b : std::numeric_limits<double>::quiet_NaN());
+  };
+  nlohmann::json upper, lower;
+  const double passed = tph(1, "", -1), over = tph(0, "", -1);
+  upper["feed_tph"] = passed + over;
+  upper["passed_tph"] = passed;
+  upper["over_end_tph"] = over;
+  upper["passed_share"] = ratio(passed, passed + over);
+  const std::pair<int, const char*> cats[] = {
+      {k_fines, "fines"}, {k_product, "product"}, {k_coarse, "coarse"}};
+  for (const auto& [cat, name] : cats)
+    upper[std::string(name) + "_passed_share"] = ratio(tph(1, "", cat), tph(-1, "", cat));
+  {  // Its partition: per class the share that passed, and the size half of them pass.
+    std::vector<double> d, curve;
+    nlohmann::json rows = nlohmann::json::array();
+    for (std::size_t cl = 0; cl < nc; ++cl) {
+      double a = 0.0, b = 0.0;
+      for (const auto& [k, v] : kg[1])
+        if (cl < v.size()) a += v[cl];
+      for (const auto& [k, v] : kg[0])
+        if (cl < v.size()) b += v[cl];
+      if (a + b <= 0.0) continue;
+      d.push_back(f.class_d[cl]);
+      curve.push_back(a / (a + b));
+      rows.push_back({{"class", cl}, {"diameter_mm", f.class_d[cl]}, {"passed", a / (a + b)}});
+    }
+    upper["partition"] = rows;
+    upper["d50_mm"] = finite_or_null(cut_size(d, curve, 0.5));
+  }
+  // The lower deck.
+  const int fed = partial ? -1 : 1;  // which pellets reach it
+  const double lfeed = tph(fed, "", -1), lunder = tph(fed, "undersize", -1),
+               lprod = tph(fed, "onsize", -1);
+  lower["feed_tph"] = lfeed;
+  lower["undersize_tph"] = lunder;
+  lower["onsize_tph"] = lprod;
+  lower["return_rate"] = ratio(lunder, lfeed);
+  const double fre = lfeed > 0.0 ? tph(fed, "undersize", k_fines) / tph(fed, "", k_fines) : 0.0;
+  const double pse = lfeed > 0.0 ? tph(fed, "onsize", k_product) / tph(fed, "", k_product) : 0.0;
+  lower["fines_removal_efficiency"] = finite_or_null(fre);
+  lower["product_screening_efficiency"] = finite_or_null(pse);
+  lower["global_screening_efficiency"] = finite_or_null(fre * pse);
+  lower["onsize_contamination_share"] = ratio(tph(fed, "onsize", k_fines), lprod);
+  lower["loss_to_undersize_tph"] = tph(fed, "undersize", k_product);
+  return {{"window", {{"start_s", t0}, {"end_s", t1}}},
+          {"upper", upper},
+          {"lower", lower},
+          {"note",
+           "per screen, over the steady window; from collected.csv's through_upper (a pellet "
+           "seen between two upper rolls below their axes)"}};
+}
+
 }  // namespace
 
 double cut_size(const std::vector<double>& d, const std::vector<double>& curve, double level) {
@@ -457,6 +551,10 @@ nlohmann::json screen_kpis(const std::filesystem::path& dir, std::string* warnin
     j["size_distributions"] = psd;
   }
   if (sc.contains("plant")) j["plant_comparison"] = plant_comparison(sc["plant"], j);
+  if (sc.contains("upper_deck"))
+    j["decks"] =
+        deck_indices(dir, f, sc["upper_deck"].value("kind", "") == "partial",
+                     static_cast<double>(b0) * f.bin, static_cast<double>(f.nbin) * f.bin, scale);
   if (sc.contains("car")) {  // the bed the decks lay on the pallet car (bed.json)
     try {
       j["bed"] = car_bed(dir);

@@ -135,6 +135,25 @@ int report_screen_kpis(const std::filesystem::path& dir) {
         c["count"].get<int>(), c["tph"].get<double>(), c["count_run"].get<int>(),
         c["kg_run"].get<double>());
   }
+  if (k.contains("decks") && k["decks"].is_object()) {  // a double deck, deck by deck
+    const auto& u = k["decks"]["upper"];
+    const auto& l = k["decks"]["lower"];
+    auto pc = [](const nlohmann::json& v) {
+      return v.is_number() ? fmt::format("{:.1f} %", 100.0 * v.get<double>()) : std::string("n/a");
+    };
+    fmt::print(
+        "upper deck: {:.4g} t/h through its gaps onto the lower deck, {:.4g} t/h over its end "
+        "({} of the fines, {} of the product, {} of the coarse passed; cut d50 {})\n",
+        u["passed_tph"].get<double>(), u["over_end_tph"].get<double>(), pc(u["fines_passed_share"]),
+        pc(u["product_passed_share"]), pc(u["coarse_passed_share"]),
+        u["d50_mm"].is_number() ? fmt::format("{:.2f} mm", u["d50_mm"].get<double>()) : "n/a");
+    fmt::print(
+        "lower deck: fed {:.4g} t/h, undersize {:.4g} t/h, product {:.4g} t/h; return {}, FRE {}, "
+        "PSE {}, fines in its product {}\n",
+        l["feed_tph"].get<double>(), l["undersize_tph"].get<double>(),
+        l["onsize_tph"].get<double>(), pc(l["return_rate"]), pc(l["fines_removal_efficiency"]),
+        pc(l["product_screening_efficiency"]), pc(l["onsize_contamination_share"]));
+  }
   if (k.contains("bed") && k["bed"].is_object()) {  // the pallet car's bed (bed.json)
     const auto& b = k["bed"];
     auto pm = [&](const char* key, double f, const char* fmt_num) {

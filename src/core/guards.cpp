@@ -90,6 +90,25 @@ std::optional<std::string> check_guards(const Model& m, const State& s) {
   return std::nullopt;
 }
 
+std::size_t mark_upper_deck_passage(const Model& m, State& s) {
+  const UpperDeckInfo& u = m.screen.upper_deck;
+  if (!u.present) return 0;
+  Particles& p = s.p;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.flags[i] & (k_removed | k_through_upper)) continue;
+    const Vec3 d = p.pos[i] - u.origin;  // to the deck frame: x' = c dx - s dz, z' = s dx + c dz
+    const double xd = u.cos_incl * d.x - u.sin_incl * d.z;
+    const double zd = u.sin_incl * d.x + u.cos_incl * d.z;
+    if (xd >= u.x_first && xd <= u.x_last && zd < -0.5 * u.max_diameter &&
+        zd > -0.75 * u.max_diameter) {
+      p.flags[i] |= k_through_upper;
+      ++n;
+    }
+  }
+  return n;
+}
+
 std::size_t crush_pinched(const Model& m, State& s) {
   const double ov_frac = m.guard_overlap_fraction;
   if (ov_frac <= 0.0) return 0;

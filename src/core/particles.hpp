@@ -18,7 +18,7 @@ namespace pdem {
 #define PDEM_PARTICLE_FIELDS(X)                                      \
   X(std::uint32_t, id, "unique id, never reused")                    \
   X(std::uint16_t, material, "index into Model::materials")          \
-  X(std::uint8_t, flags, "k_fixed and k_removed bits")               \
+  X(std::uint8_t, flags, "k_fixed, k_removed, k_through_upper bits") \
   X(std::int32_t, size_class, "feed size class, -1 when none")       \
   X(double, radius, "m")                                             \
   X(double, mass, "kg")                                              \
@@ -39,6 +39,7 @@ namespace pdem {
 // Bits of Particles::flags.
 inline constexpr std::uint8_t k_fixed = 1;    // kinematic: keeps its velocities
 inline constexpr std::uint8_t k_removed = 2;  // collected or lost: inert until the next rebuild
+inline constexpr std::uint8_t k_through_upper = 4;  // fell through an upper deck's gaps
 
 struct Particles {
 #define PDEM_DECLARE(type, name, comment) BigVector<type> name;

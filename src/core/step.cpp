@@ -333,7 +333,8 @@ void take_sensed(const Model& m, State& s) {
       SinkState& ss = s.sinks[where[i] - 2];
       ss.count += 1;
       ss.kg += p.mass[i];
-      ss.records.push_back({t, p.id[i], p.size_class[i], 2.0 * p.radius[i], p.mass[i], p.pos[i]});
+      ss.records.push_back(
+          {t, p.id[i], p.size_class[i], 2.0 * p.radius[i], p.mass[i], p.pos[i], p.flags[i]});
     }
     remove_particle(s, i);
   }

@@ -24,7 +24,7 @@ namespace fs = std::filesystem;
 
 constexpr char k_magic[8] = {'P', 'D', 'E', 'M', 'C', 'K', 'P', 'T'};
 // Bumped whenever the layout below changes: an older file is then refused, not misread.
-constexpr std::uint32_t k_format = 3;
+constexpr std::uint32_t k_format = 4;
 constexpr const char* k_extension = ".pdck";
 
 constexpr std::uint64_t k_fnv_offset = 1469598103934665603ull;

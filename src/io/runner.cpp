@@ -112,13 +112,18 @@ std::string streams_csv(const Model& m, const State& s) {
 }
 
 // collected.csv: every particle a sink took, in the order taken.
+// With an upper deck, `through_upper`: 1 for a particle that fell through its gaps.
 std::string collected_csv(const Model& m, const State& s) {
-  std::string t = "t,id,sink,class,diameter_mm,mass_kg,x,y,z\n";
+  const bool upper = m.screen.upper_deck.present;
+  std::string t = upper ? "t,id,sink,class,diameter_mm,mass_kg,x,y,z,through_upper\n"
+                        : "t,id,sink,class,diameter_mm,mass_kg,x,y,z\n";
   for (std::size_t k = 0; k < m.sinks.size(); ++k)
-    for (const auto& r : s.sinks[k].records)
-      t += fmt::format("{:.9g},{},{},{},{:.6g},{:.9g},{:.9g},{:.9g},{:.9g}\n", r.time, r.id,
+    for (const auto& r : s.sinks[k].records) {
+      t += fmt::format("{:.9g},{},{},{},{:.6g},{:.9g},{:.9g},{:.9g},{:.9g}", r.time, r.id,
                        m.sinks[k].name, r.size_class, 1e3 * r.diameter, r.mass, r.pos.x, r.pos.y,
                        r.pos.z);
+      t += upper ? fmt::format(",{}\n", (r.flags & k_through_upper) ? 1 : 0) : "\n";
+    }
   return t;
 }
 
@@ -513,6 +518,7 @@ void run_steps(const Case& c, const RunOptions& opt, State& s, RunCounters& rc, 
   // particles as they were then (failure_particles.vtp, for ParaView) and the last checkpoint
   // named, instead of writing nonsense to its end.
   auto guard = [&] {
+    mark_upper_deck_passage(m, s);
     std::optional<std::string> finding;
     if (m.guard_overlap_action == Model::OverlapAction::crush && any_pinched(m, s)) {
       finish_step(m, s);

@@ -328,6 +328,12 @@ void build_roller_screen(const CaseContext& ctx, TomlReader& r, Model& m) {
     ui.sections = upper->sections;
     ui.rolls = static_cast<int>(upper->rolls.size());
     ui.deck_length = upper->rolls.back().x;
+    ui.origin = frame.origin;
+    ui.cos_incl = frame.c;
+    ui.sin_incl = frame.s;
+    ui.x_first = upper->rolls.front().x;
+    ui.x_last = upper->rolls.back().x;
+    for (const Roll& rl : upper->rolls) ui.max_diameter = std::max(ui.max_diameter, rl.d);
     // Its end drops onto the lower deck (partial) or past the lower deck's end (complete).
     const double u_end = upper->top(upper->rolls.size() - 1).x;
     const double l_end = lower.top(rolls.size() - 1).x;
@@ -660,8 +666,11 @@ void build_roller_screen(const CaseContext& ctx, TomlReader& r, Model& m) {
   add_box(specs.front().stream, "", centre(0).x - 0.5 * rolls[0].d, centre(0).x,
           centre(0).z - 0.5 * rolls[0].d);
   if (car.present) {  // what the car carries out is the product
-    const SinkBox box{Vec3{car.x_end, y_lo, m.domain_min.z},
-                      Vec3{m.domain_max.x, y_hi, m.domain_max.z}};
+    // Topped at the lower deck's last roll axis, as the oversize box would be: every sink box
+    // lies below the decks, so the pellets on them skip the sink test (SinkIndex::z_top).
+    const SinkBox box{
+        Vec3{car.x_end, y_lo, m.domain_min.z},
+        Vec3{m.domain_max.x, y_hi, std::max(centre(last).z, car.floor_z + 1.5 * car.bed_height)}};
     m.sinks.push_back({"car", {box}});
     info.streams.push_back({"car", "onsize"});
   } else {

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "core/vec3.hpp"
+
 namespace pdem {
 
 struct ScreenStream {
@@ -74,6 +76,12 @@ struct UpperDeckInfo {
   std::vector<ScreenSection> sections;
   int rolls = 0;
   double deck_length = 0.0;  // m, first to last roll centre
+  // Where a pellet is that has passed between two of its rolls: in its frame (x' downhill from
+  // its first roll's top at `origin`, z' out of the deck), x' between the first and the last
+  // roll's centres and z' from the largest roll's axis down a quarter of its diameter.
+  Vec3 origin{};
+  double cos_incl = 1.0, sin_incl = 0.0;
+  double x_first = 0.0, x_last = 0.0, max_diameter = 0.0;
 };
 
 // A pallet car under the discharge: a floor moving downstream (+x) at the grate's speed between

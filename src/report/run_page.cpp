@@ -217,6 +217,32 @@ void indices_section(Page& page, const json& k) {
             num(k.value("window", json::object()).value("batches", json())) +
             " batch means over the steady window (Student t). Sector: flows × " + num(factor) +
             " identical screens, fractions unchanged.</p>");
+  if (k.contains("decks") && k["decks"].is_object()) {  // a double deck, deck by deck
+    const json& u = k["decks"]["upper"];
+    const json& l = k["decks"]["lower"];
+    page.html("<h3>Deck by deck</h3>");
+    Table d;
+    d.header = {"", "upper deck", "lower deck"};
+    d.numeric = {false, true, true};
+    d.rows = {
+        {"fed (t/h)", num(u.value("feed_tph", json())), num(l.value("feed_tph", json()))},
+        {"through its gaps (t/h)", num(u.value("passed_tph", json())),
+         num(l.value("undersize_tph", json()))},
+        {"over its end (t/h)", num(u.value("over_end_tph", json())),
+         num(l.value("onsize_tph", json()))},
+        {"fines passed", pct(u.value("fines_passed_share", json())),
+         pct(l.value("fines_removal_efficiency", json()))},
+        {"product passed", pct(u.value("product_passed_share", json())),
+         pct(json(1.0 - l.value("product_screening_efficiency", 1.0)))},
+        {"cut d50 (mm)", num(u.value("d50_mm", json()), 3), "–"},
+        {"fines in what rides over", "–", pct(l.value("onsize_contamination_share", json()))}};
+    page.html(d.html());
+    page.html(
+        "<p class=\"caption\">Over the steady window, per screen, from collected.csv's "
+        "through_upper. The lower deck is fed what passed the upper deck (and, under a partial "
+        "upper deck, what rode over its end); its gaps take the fines (its FRE), what rides "
+        "over its end goes onto the car.</p>");
+  }
 }
 
 // The case's [screen.plant] figures beside the run's (kpis.json's plant_comparison).

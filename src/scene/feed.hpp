@@ -98,6 +98,8 @@ struct SinkRecord {
   double diameter;  // m
   double mass;      // kg
   Vec3 pos;         // where it entered
+  std::uint64_t flags =
+      0;  // the particle's Particles::flags then (k_through_upper); 64 bits: no padding
 };
 
 struct SinkState {

@@ -11,6 +11,8 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
 
 namespace {
 
@@ -178,7 +180,7 @@ length = 0.6
 gap_mm = 8.0
 [screen.upper_deck]
 kind = "partial"
-height = 0.12
+height = 0.15
 [screen.upper_deck.sections.upper]
 length = 0.3
 gap_mm = 14.0
@@ -243,6 +245,36 @@ TEST(ScreenChecks, ThePalletCarCarriesItsBedAtItsSpeed) {
   EXPECT_TRUE(fs::exists(dir / "bed.json"));
   EXPECT_TRUE(fs::exists(dir / "bed_profile.csv"));
   EXPECT_TRUE(fs::exists(dir / "bed_section.csv"));
+  // Deck by deck: the three 14 mm upper gaps pass more of the 6-7 mm pellets onto the lower deck
+  // than of the product, and none of the 16 mm ones (larger than the gap: their column below);
+  // the lower deck (under a partial upper deck) is fed everything.
+  ASSERT_TRUE(r.kpis["decks"].is_object());
+  const auto& u = r.kpis["decks"]["upper"];
+  const auto& l = r.kpis["decks"]["lower"];
+  EXPECT_GT(u["fines_passed_share"].get<double>(), u["product_passed_share"].get<double>());
+  EXPECT_GT(u["fines_passed_share"].get<double>(), 0.5);
+  EXPECT_GT(u["d50_mm"].get<double>(), 6.0);
+  EXPECT_LT(u["d50_mm"].get<double>(), 16.0);
+  EXPECT_NEAR(l["feed_tph"].get<double>(), u["feed_tph"].get<double>(), 1e-9);
+  EXPECT_NEAR(l["undersize_tph"].get<double>(), r.kpis["screen"]["undersize_tph"].get<double>(),
+              1e-9);
+  double coarse_passed = 0.0, coarse = 0.0;
+  std::ifstream cin(dir / "collected.csv");
+  std::getline(cin, line);
+  EXPECT_EQ(line, "t,id,sink,class,diameter_mm,mass_kg,x,y,z,through_upper");
+  while (std::getline(cin, line)) {
+    std::vector<std::string> cell;
+    for (std::size_t a = 0, b; a <= line.size(); a = b + 1) {
+      b = std::min(line.find(',', a), line.size());
+      cell.push_back(line.substr(a, b - a));
+    }
+    ASSERT_EQ(cell.size(), 10u) << line;
+    if (std::strtod(cell[4].c_str(), nullptr) != 16.0) continue;  // diameter_mm
+    coarse += 1;
+    coarse_passed += cell[9] == "1" ? 1 : 0;
+  }
+  EXPECT_GT(coarse, 10);
+  EXPECT_EQ(coarse_passed, 0);
 }
 
 }  // namespace
