@@ -28,6 +28,7 @@ struct Flows {
   std::vector<std::string> kinds;    // their kinds
   std::vector<double> class_d;       // (nclass) diameter, mm
   std::vector<int> class_cat;        // (nclass) category
+  std::vector<char> hearth;          // (nclass) 1 for a pallet car's hearth layer: not screened
   std::size_t nbin = 0;
   double bin = 0.5;                                  // s
   std::vector<std::vector<std::vector<double>>> kg;  // [stream][class][bin]
@@ -110,7 +111,9 @@ nlohmann::json deck_indices(const std::filesystem::path& dir, const Flows& f, bo
   for (std::size_t r = 0; r < c.rows(); ++r) {
     const double t = c.number(r, ct);
     const double cls = c.number(r, cc);
-    if (t < t0 || t >= t1 || cls < 0 || static_cast<std::size_t>(cls) >= nc) continue;
+    if (t < t0 || t >= t1 || cls < 0 || static_cast<std::size_t>(cls) >= nc ||
+        f.hearth[static_cast<std::size_t>(cls)])
+      continue;
     const auto it = kind.find(c.text(r, cs));
     if (it == kind.end() || it->second == "spill") continue;
     auto& v = kg[c.number(r, cu) != 0.0 ? 1 : 0][it->second];
@@ -352,10 +355,16 @@ nlohmann::json screen_kpis(const std::filesystem::path& dir, std::string* warnin
                     c_kg = classes.column("inserted_kg");
   std::array<double, 3> feed_frac{0.0, 0.0, 0.0};
   double fed = 0.0;
+  // The hearth a pallet car is laid with (its factory "hearth") goes through no screen: its
+  // classes count in no flow and no index.
+  const bool by_factory = classes.has("factory");
   for (std::size_t r = 0; r < classes.rows(); ++r) {
     const auto c = static_cast<std::size_t>(classes.number(r, c_class));
     if (f.class_d.size() <= c) f.class_d.resize(c + 1, 0.0);
+    if (f.hearth.size() <= c) f.hearth.resize(c + 1, 0);
     f.class_d[c] = classes.number(r, c_d);
+    f.hearth[c] = by_factory && classes.text(r, classes.column("factory")) == "hearth";
+    if (f.hearth[c]) continue;
     const double kg = classes.number(r, c_kg);
     feed_frac[category(f.class_d[c])] += kg;
     fed += kg;
@@ -371,7 +380,7 @@ nlohmann::json screen_kpis(const std::filesystem::path& dir, std::string* warnin
   for (std::size_t r = 0; r < st.rows(); ++r) {
     const auto b = static_cast<std::size_t>(std::llround(st.number(r, c_t) / f.bin));
     const double cls = st.number(r, c_cls);
-    if (b >= f.nbin || cls < 0) continue;
+    if (b >= f.nbin || cls < 0 || f.hearth[static_cast<std::size_t>(cls)]) continue;
     for (std::size_t k = 0; k < f.streams.size(); ++k)
       if (st.text(r, c_sink) == f.streams[k])
         f.kg[k][static_cast<std::size_t>(cls)][b] += st.number(r, c_mass);
@@ -492,11 +501,12 @@ nlohmann::json screen_kpis(const std::filesystem::path& dir, std::string* warnin
       const auto c = static_cast<std::size_t>(classes.number(r, c_class));
       lower[c] = classes.number(r, c_lo);
       upper[c] = classes.number(r, c_hi);
-      feed_kg[c] += classes.number(r, c_kg);
+      if (!f.hearth[c]) feed_kg[c] += classes.number(r, c_kg);
     }
   }
   std::vector<std::string> rows;
   for (std::size_t c = 0; c < f.class_d.size(); ++c) {
+    if (f.hearth[c]) continue;
     std::vector<double> part;
     for (std::size_t w = 0; w < cols.size(); ++w) part.push_back(window_kg[w][c]);
     const double total = part[0] + part[1] + part[2] + part[3];

@@ -297,12 +297,19 @@ nlohmann::json run_json(const Case& c, const State& s, const RunSummary& r, int 
     }
     if (si.car.present) {
       const CarInfo& k = si.car;
+      nlohmann::json hearth = nlohmann::json::array();  // the hearth factory's classes
+      for (const auto& f : m.factories)
+        if (f.name == "hearth")
+          for (std::size_t q = 0; q < f.classes.size(); ++q)
+            hearth.push_back(f.class_offset + static_cast<int>(q));
       j["screen"]["car"] = {{"speed_m_s", k.speed},
                             {"bed_height_m", k.bed_height},
                             {"floor_z_m", k.floor_z},
                             {"x_start_m", k.x_start},
                             {"x_end_m", k.x_end},
                             {"discharge_x_m", k.discharge_x},
+                            {"hearth_height_m", k.hearth_height},
+                            {"hearth_classes", hearth},
                             {"windows", k.windows},
                             {"window_length_m", k.window_length},
                             {"window_x0_m", k.window_x0},

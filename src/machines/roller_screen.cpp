@@ -525,7 +525,19 @@ void build_roller_screen(const CaseContext& ctx, TomlReader& r, Model& m) {
     car.present = true;
     car.bed_height = cr.positive("bed_height", 0.4);
     car.floor_z = lower.top(last).z - cr.positive("drop", car.bed_height + 0.15);
-    car.x_start = lower.centre(last).x;
+    // An optional hearth layer (fired pellets laid on the grate before the green ones): laid
+    // by a factory of its own where the floor starts, `hearth_lead` upstream of the last roll,
+    // under the lower deck's chutes.
+    car.hearth_height = cr.positive("hearth_height", 0.0, true);
+    const double hearth_d = 1e-3 * cr.positive("hearth_diameter_mm", 12.5);
+    const double hearth_lead = car.hearth_height > 0.0 ? cr.positive("hearth_lead", 0.3) : 0.0;
+    const std::uint16_t hearth_mat =
+        material_or(ctx, cr, "hearth_material", m.materials[pellet_mat].name);
+    const double x_last = lower.centre(last).x;
+    car.x_start = x_last - hearth_lead;
+    if (car.hearth_height > 0.0 && car.x_start < lower.centre(0).x)
+      cr.fail("hearth_lead", "reaches upstream of the lower deck's first roll",
+              "shorten hearth_lead");
     car.discharge_x = lower.top(last).x;
     if (upper && info.upper_deck.kind == "complete")
       car.discharge_x = std::max(car.discharge_x, upper->top(upper->rolls.size() - 1).x);
@@ -536,17 +548,17 @@ void build_roller_screen(const CaseContext& ctx, TomlReader& r, Model& m) {
     car.exit_margin = cr.positive("exit_margin", 0.1);
     const double landing = cr.positive("landing_length", 1.5 * car.bed_height);
     const double measured = car.windows * car.window_length;
-    const double need = car.discharge_x - car.x_start + landing + measured + car.exit_margin;
+    const double need = car.discharge_x - x_last + landing + measured + car.exit_margin;
     const double length = cr.positive("length", need);
     if (length < need - 1e-9)
       cr.fail("length",
               fmt::format("{:.3f} m is shorter than the {:.3f} m the car needs: {:.3f} m to the "
                           "discharge, landing_length {:.3f} m, {} windows of {:.3f} m and "
                           "exit_margin {:.3f} m",
-                          length, need, car.discharge_x - car.x_start, landing, car.windows,
+                          length, need, car.discharge_x - x_last, landing, car.windows,
                           car.window_length, car.exit_margin),
               "lengthen the car, or shorten landing_length, the windows or exit_margin");
-    car.x_end = car.x_start + length;
+    car.x_end = x_last + length;
     car.window_x0 = car.x_end - car.exit_margin - measured;
     // The grate's speed that lays the feed's product (what the lower deck's smallest gap holds
     // back) as a bed of the nominal height at a voidage of 0.4 (a loose random packing).
@@ -583,14 +595,17 @@ void build_roller_screen(const CaseContext& ctx, TomlReader& r, Model& m) {
     floor.center = Vec3{0.5 * (car.x_start + car.x_end), roll_y, car.floor_z};
     floor.normal = Vec3{0.0, 0.0, 1.0};
     floor.u = Vec3{1.0, 0.0, 0.0};
-    floor.half_u = 0.5 * length;
+    floor.half_u = 0.5 * (car.x_end - car.x_start);
     floor.half_v = 0.5 * roll_len;
     floor.surface_velocity = Vec3{car.speed, 0.0, 0.0};
     floor.common.material = car_mat;
     m.rects.push_back(floor);
     // Its upstream end: a still plate from the floor up to under the last roll (what passes the
-    // last gap falls upstream of it, what rides over the last roll downstream).
-    const double plate_top = lower.centre(last).z - 0.5 * rolls[last].d - 0.005;
+    // last gap falls upstream of it, what rides over the last roll downstream); with a hearth,
+    // where the floor starts, a little above the hearth.
+    const double plate_top = car.hearth_height > 0.0
+                                 ? car.floor_z + car.hearth_height + hearth_d
+                                 : lower.centre(last).z - 0.5 * rolls[last].d - 0.005;
     if (plate_top > car.floor_z) {
       RectWall back;
       back.normal = Vec3{1.0, 0.0, 0.0};
@@ -600,6 +615,26 @@ void build_roller_screen(const CaseContext& ctx, TomlReader& r, Model& m) {
       back.center = Vec3{car.x_start, roll_y, car.floor_z + back.half_u};
       back.common.material = car_mat;
       m.rects.push_back(back);
+    }
+    if (car.hearth_height > 0.0) {
+      Factory h;
+      h.name = "hearth";
+      h.material = hearth_mat;
+      h.classes = {SizeClass{hearth_d, hearth_d, hearth_d, 1.0}};
+      // Over the first 0.1 m of the floor, up to three times the hearth's height: the pellets
+      // settle onto the floor, which carries them on, at the rate of a layer of voidage 0.4.
+      h.box_min = Vec3{car.x_start + 0.01, y_lo, car.floor_z};
+      h.box_max = Vec3{car.x_start + 0.01 + std::max(0.1, 3.0 * hearth_d), y_hi,
+                       car.floor_z + 3.0 * car.hearth_height + hearth_d};
+      h.mass_rate = car.speed * car.hearth_height * w * m.materials[hearth_mat].density * 0.6;
+      h.start = 0.0;
+      h.stop = m.duration;
+      h.interval = 0.01;
+      h.velocity = Vec3{car.speed, 0.0, 0.0};
+      h.seed = m.seed * 0xD1B54A32D192ED03ull + 0x8CB92BA72F3D8DD7ull;
+      h.class_offset = static_cast<std::int32_t>(m.classes.size());
+      m.classes.insert(m.classes.end(), h.classes.begin(), h.classes.end());
+      m.factories.push_back(h);
     }
   }
 
@@ -632,7 +667,10 @@ void build_roller_screen(const CaseContext& ctx, TomlReader& r, Model& m) {
   // falls before the first (off the belt) is spill.
   auto add_box = [&](const std::string& name, const std::string& kind, double x0, double x1,
                      double ztop) {
-    const SinkBox box{Vec3{x0, y_lo, m.domain_min.z}, Vec3{x1, y_hi, ztop}};
+    // (Above a car, whose floor may run under the deck with a hearth on it, the boxes reach
+    // 0.1 m below the axes: what falls through a gap crosses them within a step.)
+    const double zbot = car.present ? std::max(m.domain_min.z, ztop - 0.1) : m.domain_min.z;
+    const SinkBox box{Vec3{x0, y_lo, zbot}, Vec3{x1, y_hi, ztop}};
     for (auto& s : m.sinks)
       if (s.name == name) {
         s.boxes.push_back(box);

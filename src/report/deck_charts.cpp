@@ -188,11 +188,14 @@ StreamSizes stream_sizes(const CsvTable& t, const json& run, const json& kpis) {
   if (!run.contains("screen")) return out;
   const auto [t0, t1] = window_of(kpis, run);
   const std::size_t ct = t.column("t"), cs = t.column("sink"), cm = t.column("mass_kg"),
-                    cd = t.column("diameter_mm");
+                    cd = t.column("diameter_mm"), cc = t.column("class");
+  const std::vector<long> hearth = hearth_classes(run);
   std::map<std::string, std::map<double, double>> by;  // sink -> diameter -> kg
   for (std::size_t k = 0; k < t.rows(); ++k) {
     const double tk = t.number(k, ct);
     if (tk < t0 || tk > t1) continue;
+    if (std::find(hearth.begin(), hearth.end(), std::lround(t.number(k, cc))) != hearth.end())
+      continue;
     // Diameters to 0.1 mm: a few hundred points per stream at most.
     by[t.text(k, cs)][std::round(10.0 * t.number(k, cd)) / 10.0] += t.number(k, cm);
   }

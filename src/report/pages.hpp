@@ -29,6 +29,9 @@ bool is_calibration_dir(const std::filesystem::path& dir);
 
 // Simulated kg/s -> t/h per whole screen (run.json's screen block).
 double tph_per_kg_s(const nlohmann::json& screen);
+// The classes of a pallet car's hearth layer (run.json screen.car.hearth_classes): no stream
+// of the screen, left out of its charts.
+std::vector<long> hearth_classes(const nlohmann::json& run);
 // Sinks in run.json order with their kinds (sink, kind); empty without a screen block.
 std::vector<std::pair<std::string, std::string>> streams_of(const nlohmann::json& run);
 

@@ -56,15 +56,26 @@ std::string stream_colour(const std::string& kind, int onsize_rank) {
   return "#1f6fb2";
 }
 
+std::vector<long> hearth_classes(const json& run) {
+  std::vector<long> out;
+  if (run.contains("screen") && run["screen"].contains("car"))
+    for (const auto& c : run["screen"]["car"].value("hearth_classes", json::array()))
+      out.push_back(c.get<long>());
+  return out;
+}
+
 json flow_chart(const fs::path& dir, const json& run, const json& kpis) {
   if (!fs::exists(dir / "streams.csv")) return nullptr;
   const CsvTable t(dir / "streams.csv");
   const std::size_t c0 = t.column("t_start"), c1 = t.column("t_end"), cs = t.column("sink"),
-                    cm = t.column("mass_kg");
+                    cm = t.column("mass_kg"), cc = t.column("class");
+  const std::vector<long> hearth = hearth_classes(run);
   // kg per (bin, sink).
   std::map<std::pair<double, double>, std::map<std::string, double>> kg;
   std::vector<std::string> sinks;
   for (std::size_t r = 0; r < t.rows(); ++r) {
+    if (std::find(hearth.begin(), hearth.end(), std::lround(t.number(r, cc))) != hearth.end())
+      continue;
     const std::string& sink = t.text(r, cs);
     kg[{t.number(r, c0), t.number(r, c1)}][sink] += t.number(r, cm);
     if (std::find(sinks.begin(), sinks.end(), sink) == sinks.end()) sinks.push_back(sink);

@@ -161,7 +161,7 @@ namespace {
 
 // A double-deck slice: a partial upper deck of 14 mm gaps over a lower deck of 8 mm gaps, onto a
 // pallet car moving at 0.1 m/s; the bed measured from 5 s, snapshots every 0.5 s.
-std::string mini_double_deck() {
+std::string mini_double_deck(const std::string& car_extra = "") {
   return fmt::format(R"([simulation]
 duration = 7.0
 dt = "auto"
@@ -193,6 +193,7 @@ exit_margin = 0.03
 measure_from = 5.0
 measure_interval = 0.5
 slab = 0.01
+{}
 [screen.feed]
 rate_tph = 54.0
 belt_length = 0.4
@@ -201,7 +202,7 @@ size_distribution = {{ classes_mm = [6.0, 7.0, 8.5, 9.5, 11.0, 13.0, 16.0], mass
 streams_interval = 0.25
 particles_interval = 0.5
 )",
-                     PDEM_SOURCE_DIR);
+                     PDEM_SOURCE_DIR, car_extra);
 }
 
 // The car drags its bed along at its own speed, what it carries out is the product, and the bed
@@ -275,6 +276,54 @@ TEST(ScreenChecks, ThePalletCarCarriesItsBedAtItsSpeed) {
   }
   EXPECT_GT(coarse, 10);
   EXPECT_EQ(coarse_passed, 0);
+}
+
+// A hearth layer of 12 mm pellets, 20 mm deep, laid where the floor starts: it lies under the
+// green bed, leaves with it, and counts in no stream of the screen.
+TEST(ScreenChecks, TheCarsHearthLiesUnderTheBedAndIsNoStream) {
+  const Result r =
+      run_screen("hearth", mini_double_deck("hearth_height = 0.02\nhearth_diameter_mm = 12.0"));
+  expect_exact_balance(r);
+  const auto hearth = r.run["screen"]["car"]["hearth_classes"];
+  ASSERT_EQ(hearth.size(), 1u);
+  const long hc = hearth[0].get<long>();
+  // The hearth leaves through the car's exit, none of it through a chute.
+  const fs::path dir = fs::temp_directory_path() / "pdem_screen_checks" / "hearth" / "out";
+  std::ifstream in(dir / "collected.csv");
+  std::string line;
+  std::getline(in, line);
+  int hearth_car = 0, hearth_other = 0;
+  double green_car_kg = 0.0, hearth_kg = 0.0;  // collected by the car in the window
+  const double t0 = r.kpis["window"]["start_s"], t1 = r.kpis["window"]["end_s"];
+  while (std::getline(in, line)) {
+    std::vector<std::string> cell;
+    for (std::size_t a = 0, b; a <= line.size(); a = b + 1) {
+      b = std::min(line.find(',', a), line.size());
+      cell.push_back(line.substr(a, b - a));
+    }
+    const double t = std::strtod(cell[0].c_str(), nullptr);
+    const double kg = std::strtod(cell[5].c_str(), nullptr);
+    const bool is_hearth = std::strtol(cell[3].c_str(), nullptr, 10) == hc;
+    if (is_hearth) (cell[2] == "car" ? hearth_car : hearth_other) += 1;
+    if (cell[2] == "car" && t >= t0 && t < t1) (is_hearth ? hearth_kg : green_car_kg) += kg;
+  }
+  EXPECT_GT(hearth_car, 20);
+  EXPECT_EQ(hearth_other, 0);
+  // The screen's flows leave it out: the car's t/h per screen is its green pellets' alone (to
+  // the 9 digits streams.csv and collected.csv print; with the hearth it would be 30 % more).
+  const double per_kg = 1e-3 / ((t1 - t0) / 3600.0) * (1.8 / 0.05);
+  EXPECT_GT(hearth_kg, 0.05 * green_car_kg);
+  EXPECT_NEAR(r.kpis["screen"]["car_tph"].get<double>(), green_car_kg * per_kg,
+              1e-6 * green_car_kg * per_kg);
+  for (const auto& c : r.kpis["size_distributions"]["feed"]["classes"])
+    if (c["class"].get<long>() == hc) {
+      EXPECT_EQ(c["mass_fraction"].get<double>(), 0.0);
+    }
+  // In the bed, the lowest layer is the hearth's 12 mm pellets; the green bed above is finer.
+  const auto bed = nlohmann::json::parse(std::ifstream(dir / "bed.json"));
+  ASSERT_GE(bed["layers"].size(), 3u);
+  EXPECT_GT(bed["layers"][0]["d_mean_mm"].get<double>(), 11.0);
+  EXPECT_LT(bed["layers"][2]["d_mean_mm"].get<double>(), 11.0);
 }
 
 }  // namespace
