@@ -138,7 +138,7 @@ std::vector<CarBedWindow> measure_car_bed(std::span<const Vec3> centres,
   return out;
 }
 
-nlohmann::json car_bed(const std::filesystem::path& dir) {
+nlohmann::json car_bed(const std::filesystem::path& dir, double steady_from) {
   nlohmann::json run;
   {
     std::ifstream in(dir / "run.json");
@@ -173,10 +173,20 @@ nlohmann::json car_bed(const std::filesystem::path& dir) {
   // past its time: 1 % of the interval allows for that.
   std::vector<Snapshot*> use;
   const double slack = 0.01 * spec.measure_interval;
-  for (auto& s : snaps)
-    if (s.t >= spec.measure_from - slack &&
-        (use.empty() || s.t - use.back()->t >= spec.measure_interval - slack))
-      use.push_back(&s);
+  auto pick = [&](double from) {
+    use.clear();
+    for (auto& s : snaps)
+      if (s.t >= from - slack &&
+          (use.empty() || s.t - use.back()->t >= spec.measure_interval - slack))
+        use.push_back(&s);
+  };
+  // From the steady window on where it leaves a snapshot, else from measure_from.
+  bool steady = true;
+  pick(std::max(spec.measure_from, steady_from));
+  if (use.empty() && steady_from > spec.measure_from) {
+    steady = false;
+    pick(spec.measure_from);
+  }
   if (use.empty())
     throw std::runtime_error(fmt::format(
         "{}: no snapshot at or after {:.4g} s (measure_from) to measure the car's bed in",
@@ -240,11 +250,15 @@ nlohmann::json car_bed(const std::filesystem::path& dir) {
                       {"pressure_drop_pa", num(p.mean)},
                       {"windows", m.n}});
   }
-  std::vector<double> h, eps, d32, d50, seg, ratio, perm, dp;
+  std::vector<double> h, solid, eps, d32, d50, seg, ratio, perm, dp;
   nlohmann::json windows = nlohmann::json::array();
+  const double area = spec.window_length * (spec.y_max - spec.y_min);
   for (const auto& w : all) {
     const bool any = w.bed_height > 0.0;
     h.push_back(w.bed_height);
+    double v = 0.0;  // every layer's solids: the load on the grate as a depth of solid
+    for (const BedLayer& l : w.layered.layers) v += l.solids_m3;
+    solid.push_back(v / area);
     eps.push_back(any ? w.bed.voidage : k_nan);
     d32.push_back(any ? 1e3 * w.bed.d32 : k_nan);
     d50.push_back(any ? 1e3 * w.bed.d50 : k_nan);
@@ -256,6 +270,7 @@ nlohmann::json car_bed(const std::filesystem::path& dir) {
                        {"x_min_m", w.x_min},
                        {"x_max_m", w.x_max},
                        {"bed_height_m", w.bed_height},
+                       {"solids_depth_m", solid.back()},
                        {"spheres", any ? w.bed.spheres : 0},
                        {"voidage", num(eps.back())},
                        {"d32_mm", num(d32.back())},
@@ -268,6 +283,7 @@ nlohmann::json car_bed(const std::filesystem::path& dir) {
   nlohmann::json summary;
   for (const auto& [key, v] :
        {std::pair<const char*, const std::vector<double>*>{"bed_height_m", &h},
+        {"solids_depth_m", &solid},
         {"voidage", &eps},
         {"d32_mm", &d32},
         {"d50_mm", &d50},
@@ -280,6 +296,7 @@ nlohmann::json car_bed(const std::filesystem::path& dir) {
     summary[std::string(key) + "_ci95"] = num(e.ci95);
   }
   summary["windows"] = static_cast<int>(all.size());
+  summary["from_steady_window"] = steady;
   summary["snapshots"] = static_cast<int>(use.size());
   summary["first_snapshot_s"] = use.front()->t;
   summary["last_snapshot_s"] = use.back()->t;

@@ -55,6 +55,8 @@ std::vector<CarBedWindow> measure_car_bed(std::span<const Vec3> centres,
 // circle's radius and the pellet's diameter, for the report's side view), and returns the
 // summary kpis.json
 // carries as "bed". Throws std::runtime_error when the run has no car or no snapshot to measure.
-nlohmann::json car_bed(const std::filesystem::path& run_dir);
+// `steady_from` (s): where the screen's outflow became steady; the snapshots measured start no
+// earlier (the bed in the windows was then laid by a steady discharge), unless none is left.
+nlohmann::json car_bed(const std::filesystem::path& run_dir, double steady_from = 0.0);
 
 }  // namespace pdem

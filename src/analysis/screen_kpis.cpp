@@ -567,7 +567,7 @@ nlohmann::json screen_kpis(const std::filesystem::path& dir, std::string* warnin
                      static_cast<double>(b0) * f.bin, static_cast<double>(f.nbin) * f.bin, scale);
   if (sc.contains("car")) {  // the bed the decks lay on the pallet car (bed.json)
     try {
-      j["bed"] = car_bed(dir);
+      j["bed"] = car_bed(dir, static_cast<double>(b0) * f.bin);
     } catch (const std::exception& e) {
       j["bed"] = nullptr;
       if (warning)

@@ -169,9 +169,10 @@ int report_screen_kpis(const std::filesystem::path& dir) {
         "intervals over the windows):\n",
         b["windows"].get<int>(), b["snapshots"].get<int>(), b["first_snapshot_s"].get<double>(),
         b["last_snapshot_s"].get<double>());
-    fmt::print("  height {} m, voidage {}, d50 {} mm, d32 {} mm\n",
-               pm("bed_height_m", 1.0, "{:.3f}"), pm("voidage", 1.0, "{:.4f}"),
-               pm("d50_mm", 1.0, "{:.2f}"), pm("d32_mm", 1.0, "{:.2f}"));
+    fmt::print("  height {} m (solids {} m deep), voidage {}, d50 {} mm, d32 {} mm\n",
+               pm("bed_height_m", 1.0, "{:.3f}"), pm("solids_depth_m", 1.0, "{:.3f}"),
+               pm("voidage", 1.0, "{:.4f}"), pm("d50_mm", 1.0, "{:.2f}"),
+               pm("d32_mm", 1.0, "{:.2f}"));
     fmt::print("  segregation index {}, upper third's mean size / lower third's {}\n",
                pm("segregation_index", 1.0, "{:.3f}"), pm("top_bottom_size_ratio", 1.0, "{:.3f}"));
     fmt::print(

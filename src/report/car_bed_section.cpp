@@ -100,6 +100,7 @@ void car_bed_section(Page& page, const fs::path& dir, const json& run, const jso
   const json car = run["screen"].value("car", json::object());
   page.html(facts(
       {{"bed height", pm(b, "bed_height_m", 3, 1e3) + " mm"},
+       {"solids (the load as a depth of solid)", pm(b, "solids_depth_m", 3, 1e3) + " mm"},
        {"voidage", pm(b, "voidage", 4)},
        {"d50 / d32", pm(b, "d50_mm", 4) + " / " + pm(b, "d32_mm", 4) + " mm"},
        {"segregation index", pm(b, "segregation_index", 3)},
