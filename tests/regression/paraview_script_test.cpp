@@ -78,8 +78,9 @@ vtk_interval = 0.5
                      PDEM_SOURCE_DIR);
 }
 
-// Runs the script (once more when the virtual display did not come up: xvfb-run can lose a race
-// for a display number), then the pixel check; returns its statistics.
+// Runs the script (up to twice more when the virtual display did not come up: xvfb-run can lose
+// a race for a display number, and on a loaded machine the server can be slow to answer), then
+// the pixel check; returns its statistics.
 nlohmann::json render(const std::string& prefix, const fs::path& run, const fs::path& png,
                       const std::string& options) {
   const fs::path src(PDEM_SOURCE_DIR);
@@ -88,7 +89,9 @@ nlohmann::json render(const std::string& prefix, const fs::path& run, const fs::
                                       (src / "scripts" / "paraview_run.py").string(), run.string(),
                                       png.string(), options);
   int rc = run_logged(cmd, log);
-  if (rc != 0 && read_text(log).find("bad X server connection") != std::string::npos)
+  for (int retry = 0;
+       retry < 2 && rc != 0 && read_text(log).find("bad X server connection") != std::string::npos;
+       ++retry)
     rc = run_logged(cmd, log);
   EXPECT_EQ(rc, 0) << cmd << "\n" << read_text(log);
   if (rc != 0 || !fs::exists(png)) {
