@@ -5,6 +5,9 @@
 
 #include <cmath>
 #include <cstdint>
+#include <vector>
+
+#include "core/step.hpp"
 
 namespace pdem {
 namespace {
@@ -107,6 +110,30 @@ std::size_t mark_upper_deck_passage(const Model& m, State& s) {
     }
   }
   return n;
+}
+
+std::size_t hold_car_exit(const Model& m, State& s) {
+  const CarInfo& c = m.screen.car;
+  if (!c.present || !(c.hold_length > 0.0)) return 0;
+  Particles& p = s.p;
+  const double x0 = c.x_end - c.hold_length;
+  std::vector<std::size_t> held;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (!(p.flags[i] & (k_removed | k_fixed)) && p.pos[i].x >= x0 && p.pos[i].x <= c.x_end &&
+        p.pos[i].z > c.floor_z)
+      held.push_back(i);
+  if (held.empty()) return 0;
+  finish_step(m, s);
+  const Vec3 v{c.speed, 0.0, 0.0};
+  for (const std::size_t i : held) {
+    p.flags[i] |= k_fixed;
+    p.vel[i] = p.vel_pred[i] = v;
+    p.omega[i] = p.omega_pred[i] = Vec3{};
+    p.inv_mass[i] = 0.0;
+    p.inv_inertia[i] = 0.0;
+  }
+  s.needs_rebuild = true;
+  return held.size();
 }
 
 std::size_t crush_pinched(const Model& m, State& s) {

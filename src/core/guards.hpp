@@ -39,6 +39,12 @@ bool any_pinched(const Model& model, const State& state);
 // the indices of each deck follow. Returns how many it flagged.
 std::size_t mark_upper_deck_passage(const Model& model, State& state);
 
+// Makes kinematic, moving with the pallet car, every pellet on the car over its last
+// `hold_length` before the exit (ScreenInfo::car): the bed there stands for the bed continuing
+// down the grate, which holds the bed at the car's speed. Finishes the step first when there is
+// one to hold (and asks for a rebuild: the body records change). Returns how many it held.
+std::size_t hold_car_exit(const Model& model, State& state);
+
 // One line on a crushed particle, for the console.
 std::string describe(const CrushRecord& c);
 

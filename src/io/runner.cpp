@@ -309,6 +309,7 @@ nlohmann::json run_json(const Case& c, const State& s, const RunSummary& r, int 
                             {"x_end_m", k.x_end},
                             {"discharge_x_m", k.discharge_x},
                             {"hearth_height_m", k.hearth_height},
+                            {"hold_length_m", k.hold_length},
                             {"hearth_classes", hearth},
                             {"windows", k.windows},
                             {"window_length_m", k.window_length},
@@ -526,6 +527,7 @@ void run_steps(const Case& c, const RunOptions& opt, State& s, RunCounters& rc, 
   // named, instead of writing nonsense to its end.
   auto guard = [&] {
     mark_upper_deck_passage(m, s);
+    hold_car_exit(m, s);
     std::optional<std::string> finding;
     if (m.guard_overlap_action == Model::OverlapAction::crush && any_pinched(m, s)) {
       finish_step(m, s);

@@ -546,6 +546,14 @@ void build_roller_screen(const CaseContext& ctx, TomlReader& r, Model& m) {
     car.windows = static_cast<int>(windows);
     car.window_length = cr.positive("window_length", 0.15);
     car.exit_margin = cr.positive("exit_margin", 0.1);
+    // The bed continuing down a grate holds the bed at the car's speed; on a car this short
+    // nothing would, and the falling stream would push the bed along faster than the floor
+    // (the 100 mm slice of the proposed feeder: 1.1-1.4 times it, its solids 20 % short of the
+    // mass balance). So the pellets over the last `hold_length` before the exit move with the
+    // car, as a kinematic block.
+    car.hold_length = cr.positive("hold_length", 0.5 * car.exit_margin, true);
+    if (car.hold_length > car.exit_margin)
+      cr.fail("hold_length", "must not reach into the measuring windows (at most exit_margin)");
     const double landing = cr.positive("landing_length", 1.5 * car.bed_height);
     const double measured = car.windows * car.window_length;
     const double need = car.discharge_x - x_last + landing + measured + car.exit_margin;

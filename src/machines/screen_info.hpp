@@ -95,6 +95,7 @@ struct CarInfo {
   double floor_z = 0.0;               // m, world height of the floor
   double x_start = 0.0, x_end = 0.0;  // m, world x of the floor's ends
   double discharge_x = 0.0;           // m, the last discharging roll's top
+  double hold_length = 0.05;   // m, before the exit: the bed there moves with the car (kinematic)
   double hearth_height = 0.0;  // m, a hearth layer laid on the floor (factory "hearth"); 0: none
   int windows = 3;
   double window_length = 0.15, exit_margin = 0.1;

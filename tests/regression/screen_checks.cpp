@@ -77,7 +77,8 @@ double collected(const Result& r, const std::string& sink) {
 void expect_exact_balance(const Result& r) {
   const auto& b = r.run["balance"];
   EXPECT_TRUE(b["exact"].get<bool>());
-  double kg = b["in_domain_kg"].get<double>() + b["lost_kg"].get<double>();
+  double kg =
+      b["in_domain_kg"].get<double>() + b["lost_kg"].get<double>() + b.value("crushed_kg", 0.0);
   for (auto& [k, v] : b["collected_kg"].items()) kg += v.get<double>();
   EXPECT_NEAR(kg, b["inserted_kg"].get<double>(), 1e-9);
   // Counted either way; a stray bounce out of the domain is rare (at most 1 % of the feed).
@@ -222,8 +223,11 @@ TEST(ScreenChecks, ThePalletCarCarriesItsBedAtItsSpeed) {
   std::ifstream in(dir / "particles.csv");
   std::string line;
   std::getline(in, line);  // t,id,x,y,z,vx,...,radius
-  double vx_sum = 0.0, t_last = -1.0;
-  int n = 0;
+  // The block held over the last hold_length before the exit (the bed continuing down the
+  // grate) moves exactly at it.
+  const double x_hold = car["x_end_m"].get<double>() - car["hold_length_m"].get<double>();
+  double vx_sum = 0.0, t_last = -1.0, held_off = 0.0;
+  int n = 0, n_all = 0, n_held = 0;
   while (std::getline(in, line)) {
     double v[18];
     const char* p = line.c_str();
@@ -232,11 +236,21 @@ TEST(ScreenChecks, ThePalletCarCarriesItsBedAtItsSpeed) {
       x = std::strtod(p, &end);
       p = *end == ',' ? end + 1 : end;
     }
-    if (v[0] != t_last) vx_sum = 0.0, n = 0, t_last = v[0];  // keep the last snapshot's
+    if (v[0] != t_last) {  // keep the last snapshot's
+      vx_sum = held_off = 0.0;
+      n = n_all = n_held = 0;
+      t_last = v[0];
+    }
     if (v[2] > x0 && v[2] < x1 && v[4] - v[17] < floor + 1e-3) vx_sum += v[5], ++n;
+    if (v[2] > x0 && v[2] < x1 && v[4] > floor) ++n_all;  // the bed in the windows
+    if (v[2] > x_hold + 0.002 && v[4] > floor)
+      held_off = std::max(held_off, std::fabs(v[5] - 0.1)), ++n_held;
   }
   ASSERT_GT(n, 5);
   EXPECT_NEAR(vx_sum / n, 0.1, 0.005);
+  EXPECT_GT(n_all, 50);
+  ASSERT_GT(n_held, 5);
+  EXPECT_LT(held_off, 1e-9);
   // The bed: measured in 2 windows of each snapshot from 5 s on, every 0.5 s.
   ASSERT_TRUE(r.kpis["bed"].is_object());
   EXPECT_EQ(r.kpis["bed"]["windows"].get<int>(), 2 * 5);
