@@ -120,7 +120,7 @@ std::size_t hold_car_exit(const Model& m, State& s) {
   std::vector<std::size_t> held;
   for (std::size_t i = 0; i < p.size(); ++i)
     if (!(p.flags[i] & (k_removed | k_fixed)) && p.pos[i].x >= x0 && p.pos[i].x <= c.x_end &&
-        p.pos[i].z > c.floor_z)
+        p.pos[i].z > c.floor_z && p.pos[i].z < c.floor_z + 1.5 * c.bed_height)
       held.push_back(i);
   if (held.empty()) return 0;
   finish_step(m, s);

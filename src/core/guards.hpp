@@ -40,7 +40,8 @@ bool any_pinched(const Model& model, const State& state);
 std::size_t mark_upper_deck_passage(const Model& model, State& state);
 
 // Makes kinematic, moving with the pallet car, every pellet on the car over its last
-// `hold_length` before the exit (ScreenInfo::car): the bed there stands for the bed continuing
+// `hold_length` before the exit, up to 1.5 nominal bed heights above the floor (where the exit's
+// sink reaches; ScreenInfo::car): the bed there stands for the bed continuing
 // down the grate, which holds the bed at the car's speed. Finishes the step first when there is
 // one to hold (and asks for a rebuild: the body records change). Returns how many it held.
 std::size_t hold_car_exit(const Model& model, State& state);
