@@ -50,6 +50,22 @@ double to_mm(double m) {
   return std::round(m * 1e9) / 1e6;
 }
 
+// A deck's section as run.json lists it (an upper deck's has no stream: what passes it falls
+// onto the lower deck).
+nlohmann::json section_json(const ScreenSection& sec, bool with_stream) {
+  std::vector<double> gaps_mm;
+  for (double g : sec.gaps) gaps_mm.push_back(to_mm(g));
+  nlohmann::json j = {{"name", sec.name},
+                      {"length_m", sec.length},
+                      {"built_length_m", sec.built_length},
+                      {"gaps_mm", gaps_mm},
+                      {"roll_diameter_mm", to_mm(sec.roll_diameter)},
+                      {"speed_rpm", sec.speed_rpm},
+                      {"rolls", sec.rolls}};
+  if (with_stream) j["stream"] = sec.stream;
+  return j;
+}
+
 // classes.csv: per factory and size class, the target mass fraction and what was inserted.
 std::string classes_csv(const Model& m, const State& s) {
   std::string t =
@@ -252,18 +268,7 @@ nlohmann::json run_json(const Case& c, const State& s, const RunSummary& r, int 
     const ScreenInfo& si = m.screen;
     nlohmann::json streams = nlohmann::json::array(), sections = nlohmann::json::array();
     for (const auto& st : si.streams) streams.push_back({{"sink", st.sink}, {"kind", st.kind}});
-    for (const auto& sec : si.sections) {
-      std::vector<double> gaps_mm;
-      for (double g : sec.gaps) gaps_mm.push_back(to_mm(g));
-      sections.push_back({{"name", sec.name},
-                          {"stream", sec.stream},
-                          {"length_m", sec.length},
-                          {"built_length_m", sec.built_length},
-                          {"gaps_mm", gaps_mm},
-                          {"roll_diameter_mm", to_mm(sec.roll_diameter)},
-                          {"speed_rpm", sec.speed_rpm},
-                          {"rolls", sec.rolls}});
-    }
+    for (const auto& sec : si.sections) sections.push_back(section_json(sec, true));
     j["screen"] = {{"domain", si.domain},
                    {"width_m", si.width},
                    {"simulated_width_m", si.simulated_width},
@@ -279,17 +284,7 @@ nlohmann::json run_json(const Case& c, const State& s, const RunSummary& r, int 
     if (si.upper_deck.present) {
       const UpperDeckInfo& u = si.upper_deck;
       nlohmann::json us = nlohmann::json::array();
-      for (const auto& sec : u.sections) {
-        std::vector<double> gaps_mm;
-        for (double g : sec.gaps) gaps_mm.push_back(to_mm(g));
-        us.push_back({{"name", sec.name},
-                      {"length_m", sec.length},
-                      {"built_length_m", sec.built_length},
-                      {"gaps_mm", gaps_mm},
-                      {"roll_diameter_mm", to_mm(sec.roll_diameter)},
-                      {"speed_rpm", sec.speed_rpm},
-                      {"rolls", sec.rolls}});
-      }
+      for (const auto& sec : u.sections) us.push_back(section_json(sec, false));
       j["screen"]["upper_deck"] = {{"kind", u.kind},       {"inclination_deg", u.inclination_deg},
                                    {"height_m", u.height}, {"start_m", u.start},
                                    {"rolls", u.rolls},     {"deck_length_m", u.deck_length},

@@ -149,22 +149,19 @@ void draw_screen(std::string& svg, const Scene& sc, const View& v, double chute_
         f1(v.X(b.lo.x)), f1(v.Y(b.hi.z)), f1((b.hi.x - b.lo.x) * v.px), f1((b.hi.z - lo) * v.px),
         b.colour);
   }
-  for (const auto& r : sc.upper_rolls)
+  auto roll = [&](const Roll& r) {
     svg += fmt::format(
         "<circle cx=\"{}\" cy=\"{}\" r=\"{}\" fill=\"#c8c8c8\" stroke=\"#555\" "
         "stroke-width=\"{}\"/>",
         f1(v.X(r.c.x)), f1(v.Y(r.c.z)), fmt::format("{:.2f}", r.r * v.px),
         v.px > 1000 ? "1.2" : "0.6");
+  };
+  for (const auto& r : sc.upper_rolls) roll(r);
   if (sc.car) {
     line(svg, v, sc.floor_a, sc.floor_b, "stroke=\"#6b4f2a\" stroke-width=\"4\"");
     line(svg, v, sc.floor_a, sc.back_top, "stroke=\"#6b4f2a\" stroke-width=\"2\"");
   }
-  for (const auto& r : sc.rolls)
-    svg += fmt::format(
-        "<circle cx=\"{}\" cy=\"{}\" r=\"{}\" fill=\"#c8c8c8\" stroke=\"#555\" "
-        "stroke-width=\"{}\"/>",
-        f1(v.X(r.c.x)), f1(v.Y(r.c.z)), fmt::format("{:.2f}", r.r * v.px),
-        v.px > 1000 ? "1.2" : "0.6");
+  for (const auto& r : sc.rolls) roll(r);
   line(svg, v, sc.belt_tail, sc.belt_head,
        "stroke=\"#333\" stroke-width=\"" + std::string(v.px > 1000 ? "6" : "4") +
            "\" stroke-linecap=\"round\"");
@@ -189,6 +186,16 @@ std::string frame(const View& v, const std::string& title) {
 
 std::string mm(double metres) {
   return fmt::format("{:.4g}", 1e3 * metres);
+}
+
+// A section's gaps as "24 × 8.8 mm + 6 × 14 mm".
+std::string gaps_text(const ScreenSection& sec) {
+  std::string gaps;
+  std::map<double, int> count;
+  for (double g : sec.gaps) ++count[g];
+  for (const auto& [g, n] : count)
+    gaps += (gaps.empty() ? "" : " + ") + fmt::format("{} × {} mm", n, mm(g));
+  return gaps;
 }
 
 }  // namespace
@@ -291,11 +298,7 @@ std::string screen_drawing_svg(const Model& m, double width_px) {
       for (const P& e : {p0, p1})
         line(svg, main, e - sc.normal * 0.02, e + sc.normal * 0.02,
              "stroke=\"" + col + "\" stroke-width=\"2\"");
-      std::string gaps;
-      std::map<double, int> count;
-      for (double g : sec.gaps) ++count[g];
-      for (const auto& [g, n] : count)
-        gaps += (gaps.empty() ? "" : " + ") + fmt::format("{} × {} mm", n, mm(g));
+      const std::string gaps = gaps_text(sec);
       const P mid = (p0 + p1) * 0.5;
       const double ang = sc.theta * 180.0 / k_pi;  // SVG turns clockwise: down the deck
       svg += fmt::format(
@@ -318,11 +321,7 @@ std::string screen_drawing_svg(const Model& m, double width_px) {
               p1 = r1.c + sc.upper_normal * (r1.r + 0.07);
       const std::string col = "#555";
       line(svg, main, p0, p1, "stroke=\"" + col + "\" stroke-width=\"3\"");
-      std::string gaps;
-      std::map<double, int> count;
-      for (double g : sec.gaps) ++count[g];
-      for (const auto& [g, n] : count)
-        gaps += (gaps.empty() ? "" : " + ") + fmt::format("{} × {} mm", n, mm(g));
+      const std::string gaps = gaps_text(sec);
       const P mid = (p0 + p1) * 0.5;
       svg += fmt::format(
           "<text transform=\"translate({},{}) rotate({:.2f})\" text-anchor=\"middle\" "

@@ -70,6 +70,16 @@ Result run_screen(const std::string& name, const std::string& text) {
   return r;
 }
 
+// A CSV line's cells (no quoting in the run's tables).
+std::vector<std::string> split_csv(const std::string& line) {
+  std::vector<std::string> cell;
+  for (std::size_t a = 0, b; a <= line.size(); a = b + 1) {
+    b = std::min(line.find(',', a), line.size());
+    cell.push_back(line.substr(a, b - a));
+  }
+  return cell;
+}
+
 double collected(const Result& r, const std::string& sink) {
   return r.run["balance"]["collected_kg"][sink].get<double>();
 }
@@ -278,11 +288,7 @@ TEST(ScreenChecks, ThePalletCarCarriesItsBedAtItsSpeed) {
   std::getline(cin, line);
   EXPECT_EQ(line, "t,id,sink,class,diameter_mm,mass_kg,x,y,z,through_upper");
   while (std::getline(cin, line)) {
-    std::vector<std::string> cell;
-    for (std::size_t a = 0, b; a <= line.size(); a = b + 1) {
-      b = std::min(line.find(',', a), line.size());
-      cell.push_back(line.substr(a, b - a));
-    }
+    const std::vector<std::string> cell = split_csv(line);
     ASSERT_EQ(cell.size(), 10u) << line;
     if (std::strtod(cell[4].c_str(), nullptr) != 16.0) continue;  // diameter_mm
     coarse += 1;
@@ -310,11 +316,7 @@ TEST(ScreenChecks, TheCarsHearthLiesUnderTheBedAndIsNoStream) {
   double green_car_kg = 0.0, hearth_kg = 0.0;  // collected by the car in the window
   const double t0 = r.kpis["window"]["start_s"], t1 = r.kpis["window"]["end_s"];
   while (std::getline(in, line)) {
-    std::vector<std::string> cell;
-    for (std::size_t a = 0, b; a <= line.size(); a = b + 1) {
-      b = std::min(line.find(',', a), line.size());
-      cell.push_back(line.substr(a, b - a));
-    }
+    const std::vector<std::string> cell = split_csv(line);
     const double t = std::strtod(cell[0].c_str(), nullptr);
     const double kg = std::strtod(cell[5].c_str(), nullptr);
     const bool is_hearth = std::strtol(cell[3].c_str(), nullptr, 10) == hc;
