@@ -173,7 +173,7 @@ class Calibrate final : public CalibrateCommand {
         fmt::print(stderr, "error: unknown rig '{}' (rigs: {})\n", r, fmt::join(k_rigs, ", "));
         return 2;
       }
-    try {
+    return cli::guarded([&] {
       const auto targets = read_targets(targets_file());
       fs::create_directories(out_);
       if (!fit_.empty()) return fit(rigs, targets);
@@ -182,17 +182,8 @@ class Calibrate final : public CalibrateCommand {
           model_.empty() ? k_sets : std::vector<std::string>{model_};
       if (!run_rigs(rigs, sets, materials_, out_, targets, results)) return 130;
       write_outputs(results, out_);
-    } catch (const CaseError& e) {
-      fmt::print(stderr, "error: {}\n", e.what());
-      return 2;
-    } catch (const std::invalid_argument& e) {
-      fmt::print(stderr, "error: {}\n", e.what());
-      return 2;
-    } catch (const std::exception& e) {
-      fmt::print(stderr, "error: {}\n", e.what());
-      return 1;
-    }
-    return 0;
+      return 0;
+    });
   }
 
  private:

@@ -1,12 +1,17 @@
 // SPDX-License-Identifier: Apache-2.0
-// Command-line checks with messages a user reads at a glance.
+// Command-line checks with messages a user reads at a glance, and the one way every command turns
+// an exception into its exit status.
 #pragma once
 
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
 #include <cmath>
+#include <stdexcept>
 #include <string>
+
+#include "analysis/doe.hpp"
+#include "io/case_error.hpp"
 
 namespace pdem::cli {
 
@@ -37,6 +42,30 @@ inline int parse(CLI::App& app, int argc, char** argv) {
     return 2;
   }
   return -1;
+}
+
+// Runs a command's body and returns its status; what it throws becomes one "error: ..." line on
+// stderr and the status of the exit-code table (docs/case-file.md): 2 for a mistake in the input
+// (a case, study or results table, a value: CaseError, DoeError, std::invalid_argument, or
+// anything at all when `all_input`, for a body that only reads what it was given), 1 for a
+// failure while running.
+template <class Body>
+int guarded(Body&& body, bool all_input = false) {
+  try {
+    return body();
+  } catch (const CaseError& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
+    return 2;
+  } catch (const DoeError& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
+    return all_input ? 2 : 1;
+  }
 }
 
 }  // namespace pdem::cli

@@ -9,6 +9,7 @@
 
 #include "analysis/doe.hpp"
 #include "analysis/doe_report.hpp"
+#include "cli/cli_checks.hpp"
 
 namespace pdem {
 namespace {
@@ -55,7 +56,7 @@ class DoeCommandsImpl final : public DoeCommands {
   bool parsed() const override { return analyze_->parsed(); }
 
   int run() const override {
-    try {
+    return cli::guarded([&] {
       DoeOptions o = options_;
       o.hierarchy = !no_hierarchy_;
       const DoeData data = read_doe_csv(results_, opt_response_, factors_);
@@ -71,13 +72,7 @@ class DoeCommandsImpl final : public DoeCommands {
       fmt::print("-> {}, {}, {}\n", (dir / "analysis.json").string(), (dir / "terms.csv").string(),
                  (dir / "charts.json").string());
       return 0;
-    } catch (const DoeError& e) {
-      fmt::print(stderr, "error: {}\n", e.what());
-      return 2;
-    } catch (const std::exception& e) {
-      fmt::print(stderr, "error: {}\n", e.what());
-      return 1;
-    }
+    });
   }
 
  private:

@@ -12,7 +12,6 @@
 #include "cli/screen_output.hpp"
 #include "cli/study_command.hpp"
 #include "io/atomic_file.hpp"
-#include "io/case_error.hpp"
 #include "io/case_file.hpp"
 #include "io/runner.hpp"
 #include "pelletdem/version.hpp"
@@ -86,7 +85,7 @@ int main(int argc, char** argv) {
   if (bed->parsed()) return bed->run();
   if (doe->parsed()) return doe->run();
   if (report->parsed()) {
-    try {
+    return pdem::cli::guarded([&] {
       const pdem::ReportResult r = pdem::write_report(report_dir);
       fmt::print(
           "{} report -> {}{}\n", r.kind, r.file.string(),
@@ -94,21 +93,10 @@ int main(int argc, char** argv) {
               ? " (tables only: the charts need scripts/setup's node_modules, or PDEM_JS_DIR)"
               : "");
       return 0;
-    } catch (const std::exception& e) {
-      fmt::print(stderr, "error: {}\n", e.what());
-      return 1;
-    }
+    });
   }
-  if (kpis->parsed()) {
-    try {
-      return pdem::report_screen_kpis(kpi_dir);
-    } catch (const std::exception& e) {
-      fmt::print(stderr, "error: {}\n", e.what());
-      return 1;
-    }
-  }
-
-  try {
+  if (kpis->parsed()) return pdem::cli::guarded([&] { return pdem::report_screen_kpis(kpi_dir); });
+  return pdem::cli::guarded([&] {
     const pdem::Case c = pdem::load_case(case_path, sets);
     for (const auto& w : c.warnings) fmt::print(stderr, "warning: {}\n", w);
     if (draw->parsed()) {
@@ -153,11 +141,5 @@ int main(int argc, char** argv) {
     if (c.model.screen.present && !r.interrupted) pdem::report_screen_kpis(opt.out_dir);
     pdem::write_report_or_warn(opt.out_dir);
     return r.interrupted ? 130 : 0;
-  } catch (const pdem::CaseError& e) {
-    fmt::print(stderr, "error: {}\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "error: {}\n", e.what());
-    return 1;
-  }
+  });
 }

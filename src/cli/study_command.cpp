@@ -84,7 +84,7 @@ class StudyCommandsImpl final : public StudyCommands {
   }
 
   int run() const override {
-    try {
+    return cli::guarded([&] {
       if (compare_->parsed()) {
         CompareOptions o = cmp_;
         if (!cmp_out_.empty()) o.out = cmp_out_;
@@ -128,19 +128,7 @@ class StudyCommandsImpl final : public StudyCommands {
       if (!only_.empty()) req.only = parse_run_list(only_);
       Cluster cluster;
       return run_study(s, req, cluster);
-    } catch (const CaseError& e) {
-      fmt::print(stderr, "error: {}\n", e.what());
-      return 2;
-    } catch (const DoeError& e) {
-      fmt::print(stderr, "error: {}\n", e.what());
-      return 2;
-    } catch (const std::invalid_argument& e) {
-      fmt::print(stderr, "error: {}\n", e.what());
-      return 2;
-    } catch (const std::exception& e) {
-      fmt::print(stderr, "error: {}\n", e.what());
-      return 1;
-    }
+    });
   }
 
  private:
