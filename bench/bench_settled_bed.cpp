@@ -63,7 +63,7 @@ struct Options {
   double skin_factor = 0.1;         // base skin as a fraction of r_min
   double skin_steps = 30.0;         // flow-tuned skin shares, as a case file's default
   bool skin_check_local = true;     // simulation.skin_check = "local" (the default) or "global"
-  bool fused_pairs = true;          // pdem::use_fused_pairs()
+  bool fused_pairs = true;          // Model::engine.fused_pairs
   double settle_skin_factor = 0.5;  // skin while settling (fewer rebuilds in the fall), of r_min
   double dt_factor = 0.25;          // dt as a fraction of the Rayleigh time of the smallest pellet
   // --jkr-law: "default" (the case files' defaults) or "contact_radius" (rolling resistance on
@@ -135,7 +135,7 @@ Options parse_args(int argc, char** argv) {
           "                     simulation.skin_steps (default 30; 0: every particle gets skin/2)\n"
           "  --skin-check C     local (the default) or global, as simulation.skin_check\n"
           "  --fused-pairs B    on (the default) or off: the pair forces in the next step's\n"
-          "                     first pass (pdem::use_fused_pairs), or in a pass of their own\n"
+          "                     first pass (Model::engine.fused_pairs), or in a pass of their own\n"
           "  --settle-skin-factor F  skin while settling, of r_min (default 0.5)\n"
           "  --dt-factor F      time step as a fraction of the Rayleigh time (default 0.25)\n"
           "  --jkr-law L        default, or contact_radius: JKR rolling on the repulsive part and\n"
@@ -292,6 +292,7 @@ pdem::Model make_model(const Box& box, double lattice_height, double skin_factor
   // The case file's defaults (io/case_file.cpp): shares for skin_steps steps, capped at r_max/4.
   m.skin_steps = o.skin_steps;
   m.skin_check_local = o.skin_check_local;
+  m.engine.fused_pairs = o.fused_pairs;
   m.skin_cap = std::max(0.5 * m.skin, 0.25 * r_max);
   m.seed = 0;
   return m;
@@ -720,7 +721,6 @@ std::vector<Run> time_interleaved(const std::vector<Bed>& beds, const Options& o
 
 int main(int argc, char** argv) {
   const Options o = parse_args(argc, argv);
-  pdem::use_fused_pairs(o.fused_pairs);
   std::vector<pdem::PassingPoint> curve = {{5.0, 0.6},   {6.3, 1.0},   {8.0, 2.2},   {10.0, 9.2},
                                            {12.5, 38.8}, {16.0, 87.4}, {20.0, 100.0}};
   try {

@@ -89,6 +89,25 @@ struct Model {
   // Keep the force of every mesh contact (State::mesh_contact_force) for mesh_reactions(): set
   // by [output] mesh_forces_csv, or by a caller that reads the forces itself.
   bool record_mesh_forces = false;
+  // Engine paths that give the same bits as their references (kept for the tests and benchmarks
+  // that compare them; a case file cannot set them).
+  struct Engine {
+    // The first pass of step() (half-kick, drift, sinks, skin test) eight particles at a time in
+    // AVX-512 where the CPU has it (drift_vector_supported()); false: the scalar body everywhere.
+    bool vector_drift = true;
+    // The analytic walls of the particles within their wall shares evaluated in the first pass,
+    // as the drift leaves each window of particles; false: all in the wall stage after it
+    // (State::walls_fused).
+    bool fused_walls = true;
+    // A deferred step's pair forces evaluated in the next step's first pass: each thread's
+    // particles half-kicked, drifted and sensed window by window as soon as their rows are done,
+    // while their data are still in the cache; those named by another thread's rows wait for
+    // it. false: the pair phase, then a first pass of its own.
+    bool fused_pairs = true;
+    // The threads' shares cut by the chunks' measured costs once timed (plan_thread_shares());
+    // false: by the work counted, always.
+    bool measured_shares = true;
+  } engine;
   OutputSpec output;
   ScreenInfo screen;  // filled by the roller-screen builder
 

@@ -829,7 +829,7 @@ void rebuild_neighbours(const Model& model, State& s) {
     one_material = one_material && p.material[i] == material0;
   }
   s.bodies_material = one_material ? material0 : -1;
-  plan_thread_shares(s, omp_get_max_threads());
+  plan_thread_shares(s, omp_get_max_threads(), model.engine.measured_shares);
   s.list_rmax = rmax;
   s.rebuild_time = s.time;
   s.rebuilds += 1;

@@ -343,17 +343,7 @@ void index_pair_chunks(PairList& pl, std::size_t n) {
   pl.cross_slot.swap(cross);
 }
 
-namespace {
-// use_measured_shares(); PDEM_COUNTED_SHARES=1 in the environment starts it off (to compare the
-// two plans with one binary).
-bool g_measured_shares = std::getenv("PDEM_COUNTED_SHARES") == nullptr;
-}  // namespace
-
-void use_measured_shares(bool measured) {
-  g_measured_shares = measured;
-}
-
-void plan_thread_shares(State& s, int threads) {
+void plan_thread_shares(State& s, int threads, bool measured) {
   PairList& pl = s.pairs;
   const auto n = static_cast<std::uint32_t>(pl.begin.empty() ? 0 : pl.begin.size() - 1);
   const std::uint32_t nchunk = (n + pl.chunk - 1) / pl.chunk;
@@ -366,19 +356,19 @@ void plan_thread_shares(State& s, int threads) {
   // neighbour, moves it by a third of its error). A rebuild moves few particles from one chunk
   // to another (the order is by cell, as before; only those collected and inserted since shift
   // it), so chunk c's time is taken for the new chunk c. Without timings (the first plan, another
-  // chunk count, use_measured_shares(false)): the work counted, pairs, wall candidates and
+  // chunk count, not `measured`): the work counted, pairs, wall candidates and
   // particles.
-  const bool timed = g_measured_shares && tu > 1 && st.passes > 0 &&
-                     st.chunk_busy.size() == nchunk && st.cost.size() == nchunk;
+  const bool timed = measured && tu > 1 && st.passes > 0 && st.chunk_busy.size() == nchunk &&
+                     st.cost.size() == nchunk;
   if (timed) {
     constexpr double k_gain = 1.0 / 3.0;
     const double per_pass = 1.0 / static_cast<double>(st.passes);
     for (std::uint32_t c = 0; c < nchunk; ++c)
       st.cost[c] += k_gain * (st.chunk_busy[c] * per_pass - st.cost[c]);
-  } else if (st.cost.size() != nchunk || !g_measured_shares) {
+  } else if (st.cost.size() != nchunk || !measured) {
     st.cost.assign(nchunk, 0.0);
   }
-  bool have_cost = g_measured_shares && tu > 1;
+  bool have_cost = measured && tu > 1;
   for (std::uint32_t c = 0; c < nchunk && have_cost; ++c) have_cost = st.cost[c] > 0.0;
   std::vector<double> before(nchunk + 1, 0.0);  // cost of the chunks before chunk c
   for (std::uint32_t c = 0; c < nchunk; ++c) {

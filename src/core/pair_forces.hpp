@@ -102,10 +102,8 @@ void mark_held(const BigVector<ContactHistory>& history, BigVector<Held>& held);
 // their measured cost evenly instead of the counted work: a thread no longer waits for another
 // whose particles (a dense bed against a thin stream) or core are slower. Timing moves which
 // thread takes a chunk, never a bit (tests/unit/deferred_kick_test.cpp, MeasuredShares).
-// use_measured_shares(false), or PDEM_COUNTED_SHARES=1 in the environment: the counted work
-// always (for comparing the two with one binary).
-void plan_thread_shares(State& state, int threads);
-void use_measured_shares(bool measured);
+// measured = false (Model::engine.measured_shares): the counted work always.
+void plan_thread_shares(State& state, int threads, bool measured = true);
 struct ParticleShare {
   std::uint32_t first, last;
 };

@@ -180,9 +180,6 @@ void wall_forces_after_fused(const Model& m, State& s) {
   });
 }
 
-bool g_fused_walls = true;  // use_fused_walls()
-bool g_fused_pairs = true;  // use_fused_pairs()
-
 }  // namespace
 
 void wall_forces(const Model& m, State& s, PairKernel kernel) {
@@ -339,8 +336,6 @@ void take_sensed(const Model& m, State& s) {
     remove_particle(s, i);
   }
 }
-
-bool g_scalar_drift = false;  // use_scalar_drift()
 
 #if PDEM_DRIFT_V4
 #pragma GCC push_options
@@ -661,14 +656,14 @@ struct FirstPass {
     for (auto& v : s.scratch_past_walls) v.clear();
     sums.assign(nthr, Sums{});
 #if PDEM_DRIFT_V4
-    drift_v4 = drift_vector_supported() && !g_scalar_drift;
+    drift_v4 = drift_vector_supported() && m.engine.vector_drift;
 #endif
     // The analytic walls in this pass, window by window right after the drift, while the
     // particles' data are in the cache: exact for every particle still within its wall share
     // (its lists hold every element it can touch, rebuilt or not); those past it wait for the
     // wall stage (State::walls_fused). Not on steps that rebuild anyway or without shares.
     const WallList& wl = s.walls;
-    fuse = g_fused_walls && test && !s.needs_rebuild && wl.begin.size() == p.size() + 1 &&
+    fuse = m.engine.fused_walls && test && !s.needs_rebuild && wl.begin.size() == p.size() + 1 &&
            wl.held.size() == wl.history.size();
   }
 
@@ -1063,7 +1058,7 @@ void step(const Model& m, State& s, bool defer_kick) {
   bool due = false;
   for (std::size_t f = 0; f < m.factories.size(); ++f)
     due = due || factory_due(m, m.factories[f], s.factories[f], s.time);
-  if (defer_kick && !due && g_fused_pairs) {
+  if (defer_kick && !due && m.engine.fused_pairs) {
     // The walls now, the pairs in the next step's first pass (pairs_and_first_pass()).
     compute_walls(m, s);
     s.pairs_pending = true;
@@ -1075,18 +1070,6 @@ void step(const Model& m, State& s, bool defer_kick) {
     PhaseTimer pt(s, k_integrate);
     run_factories(m, s);
   }
-}
-
-void use_scalar_drift(bool scalar) {
-  g_scalar_drift = scalar;
-}
-
-void use_fused_walls(bool fused) {
-  g_fused_walls = fused;
-}
-
-void use_fused_pairs(bool fused) {
-  g_fused_pairs = fused;
 }
 
 bool drift_vector_supported() {

@@ -22,21 +22,9 @@ void step(const Model& model, State& state, bool defer_kick = false);
 // without defer_kick leaves it.
 void finish_step(const Model& model, State& state);
 
-// The first pass of step() (half-kick, drift, sinks, skin test) runs eight particles at a time in
-// AVX-512 where the CPU has it (drift_vector_supported()), the same operations as the scalar
-// body; use_scalar_drift(true) runs the scalar body everywhere (the reference, for tests).
+// Whether this CPU runs the first pass of step() eight particles at a time in AVX-512 (the same
+// operations as the scalar body; Model::engine says which paths a run takes).
 bool drift_vector_supported();
-void use_scalar_drift(bool scalar);
-// The analytic walls of the particles within their wall shares evaluated in the first pass, as
-// the drift leaves each window of particles (the default): the same bits as the wall stage after
-// it (use_fused_walls(false), the reference for tests). State::walls_fused.
-void use_fused_walls(bool fused);
-// A deferred step's pair forces evaluated in the next step's first pass (the default): each
-// thread's particles are half-kicked, drifted and sensed window by window as soon as their
-// rows are done, while their data are still in the cache, instead of in a pass of their own;
-// those named by another thread's rows wait for it to finish. The same bits as the pair phase
-// followed by the first pass (use_fused_pairs(false), the reference for tests).
-void use_fused_pairs(bool fused);
 
 // Gravity and the wall forces: each particle's force and torque set to them (the pairs add
 // theirs after). `scalar` runs contact_law() contact by contact (the reference); the block

@@ -132,23 +132,22 @@ TEST(DeferredKick, SameBitsAsPlainSteps) {
 TEST(DriftPass, VectorBlocksGiveTheScalarBits) {
   if (!drift_vector_supported()) GTEST_SKIP() << "no AVX-512 here: both runs would be scalar";
   const Model m = crowd_model();
+  Model m_scalar = m;
+  m_scalar.engine.vector_drift = false;
   omp_set_num_threads(2);
-  State scalar = crowd(m), vector = crowd(m);
+  State scalar = crowd(m_scalar), vector = crowd(m);
   for (State* s : {&scalar, &vector})
     for (std::size_t k = 0; k < s->p.size(); k += 41) s->p.vel[k].z += 30.0;  // out of the top
   // In step with each other, so that a particle sensed a step late shows.
   for (int step_k = 0; step_k < 1200; ++step_k) {
-    use_scalar_drift(true);
-    step(m, scalar, /*defer_kick=*/true);
-    use_scalar_drift(false);
+    step(m_scalar, scalar, /*defer_kick=*/true);
     step(m, vector, /*defer_kick=*/true);
     ASSERT_EQ(scalar.balance.lost, vector.balance.lost) << "step " << step_k;
     ASSERT_EQ(scalar.sinks[0].count, vector.sinks[0].count) << "step " << step_k;
     ASSERT_EQ(scalar.lists_kept, vector.lists_kept) << "step " << step_k;
   }
-  finish_step(m, scalar);
+  finish_step(m_scalar, scalar);
   finish_step(m, vector);
-  use_scalar_drift(false);
   EXPECT_GT(scalar.balance.lost, 5u);
   EXPECT_GT(scalar.sinks[0].count, 10u);
   EXPECT_EQ(scalar.balance.lost, vector.balance.lost);
@@ -171,17 +170,15 @@ TEST(FusedWalls, SameBitsAsTheWallStage) {
                         "   vertex 0.1 0.2 0.2\n  endloop\n endfacet\nendsolid r\n";
   m.meshes.push_back(read_stl(stl.string(), 1.0, Vec3{}));
   m.meshes.back().common.material = 1;
+  Model m_stage = m;
+  m_stage.engine.fused_walls = false;
   for (const int threads : {1, 2}) {
     omp_set_num_threads(threads);
-    use_fused_walls(false);
-    State stage = crowd(m);
-    use_fused_walls(true);
+    State stage = crowd(m_stage);
     State fused = crowd(m);
     std::int64_t pending = 0;  // particles left to the wall stage by a fused first pass
     for (int k = 0; k < 1200; ++k) {
-      use_fused_walls(false);
-      step(m, stage, /*defer_kick=*/true);
-      use_fused_walls(true);
+      step(m_stage, stage, /*defer_kick=*/true);
       const std::int64_t before = fused.walls_in_first_pass;
       step(m, fused, /*defer_kick=*/true);
       if (fused.walls_in_first_pass > before)
@@ -190,7 +187,7 @@ TEST(FusedWalls, SameBitsAsTheWallStage) {
       ASSERT_TRUE(same_bits(stage.p.force, fused.p.force)) << "step " << k;
       ASSERT_TRUE(same_bits(stage.walls.held, fused.walls.held)) << "step " << k;
     }
-    finish_step(m, stage);
+    finish_step(m_stage, stage);
     finish_step(m, fused);
     expect_same_particles(stage.p, fused.p);
     EXPECT_EQ(stage.rebuilds, fused.rebuilds);
@@ -203,35 +200,34 @@ TEST(FusedWalls, SameBitsAsTheWallStage) {
     for (const Held h : fused.walls.held) touching += h == Held::yes ? 1 : 0;
     EXPECT_GT(touching, 30);
   }
-  use_fused_walls(true);
 }
 
 // The pair forces of a deferred step evaluated in the next step's first pass, each thread's
-// particles kicked and drifted window by window as their rows finish (use_fused_pairs()), against
-// the pair phase followed by a first pass of its own: the crowd with JKR cohesion, rolling
+// particles kicked and drifted window by window as their rows finish (Model::engine.fused_pairs),
+// against the pair phase followed by a first pass of its own: the crowd with JKR cohesion, rolling
 // friction and a spinning roll, the rain's batches (their steps are not fused), the sink, at one,
 // two and three threads (each thread after the first waits for the particles the rows before its
 // share name): the same bits after every step, and the fused path taken on most steps.
 TEST(FusedPairs, SameBitsAsThePairPhase) {
-  Model m = cohesive_crowd_model();
+  const Model m = cohesive_crowd_model();
+  Model m_apart = m;
+  m_apart.engine.fused_pairs = false;
   for (const int threads : {1, 2, 3}) {
     omp_set_num_threads(threads);
-    State apart = crowd(m), fused = crowd(m);
+    State apart = crowd(m_apart), fused = crowd(m);
     const int steps = 1200;
     for (int k = 0; k < steps; ++k) {
-      use_fused_pairs(false);
-      step(m, apart, /*defer_kick=*/true);
-      use_fused_pairs(true);
+      step(m_apart, apart, /*defer_kick=*/true);
       step(m, fused, /*defer_kick=*/true);
       ASSERT_TRUE(same_bits(apart.p.pos, fused.p.pos)) << "step " << k << " threads " << threads;
       if (k % 300 == 299) {  // an output: both finished
-        finish_step(m, apart);
+        finish_step(m_apart, apart);
         finish_step(m, fused);
         ASSERT_FALSE(fused.pairs_pending);
         expect_same_particles(apart.p, fused.p);
       }
     }
-    finish_step(m, apart);
+    finish_step(m_apart, apart);
     finish_step(m, fused);
     expect_same_particles(apart.p, fused.p);
     EXPECT_EQ(apart.rebuilds, fused.rebuilds);
@@ -243,7 +239,6 @@ TEST(FusedPairs, SameBitsAsThePairPhase) {
     EXPECT_GT(fused.rebuilds, 20);
     EXPECT_FALSE(fused.pairs.deferred.empty());  // pairs across chunks
   }
-  use_fused_pairs(true);
   omp_set_num_threads(2);
 }
 
@@ -286,15 +281,13 @@ TEST(MeasuredShares, CutsWhereTheCostsDivideEvenly) {
       EXPECT_EQ(pl.thread_chunks, nearest_cuts(c, threads)) << "threads " << threads;
     }
   }
-  use_measured_shares(false);
-  plan_thread_shares(s, 2);
+  plan_thread_shares(s, 2, /*measured=*/false);
   std::vector<double> work(nchunk);
   for (std::uint32_t c = 0; c < nchunk; ++c) {
     const std::uint32_t i0 = c * pl.chunk, i1 = std::min(n, i0 + pl.chunk);
     work[c] = (pl.begin[i1] - pl.begin[i0]) + (s.walls.begin[i1] - s.walls.begin[i0]) + (i1 - i0);
   }
   EXPECT_EQ(pl.thread_chunks, nearest_cuts(work, 2));
-  use_measured_shares(true);
 }
 
 // Which thread takes which chunks changes no bit: the crowd with cohesion, the rain and the
