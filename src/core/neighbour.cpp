@@ -344,10 +344,19 @@ bool lists_hold(const Model& model, const State& s, const Vec3& carried, double 
   return hold;
 }
 
-void rebuild_neighbours(const Model& model, State& s) {
-  Particles& p = s.p;
-  const double skin = model.skin;
-  // The old lists move aside (their storage is reused); their memories are carried over in 5.
+// The phases of rebuild_neighbours(), in its order. What one leaves for the next travels in
+// State (the lists, the grid, the scratch arrays) and in Reach.
+namespace {
+
+// How far the new lists reach: the least skin share, the largest pair and wall shares, the
+// largest radius.
+struct Reach {
+  double h0 = 0.0, hmax = 0.0, wmax = 0.0, rmax = 0.0;
+};
+
+// The old lists moved aside (their storage is reused); carry_memory() takes their contacts'
+// memories over.
+void move_lists_aside(State& s) {
   auto& pl = s.pairs;
   auto& wl = s.walls;
   OldLists& old = s.old_lists;
@@ -359,22 +368,22 @@ void rebuild_neighbours(const Model& model, State& s) {
   old.wall_elem.swap(wl.elem);
   old.wall_history.swap(wl.history);
   old.wall_roll.swap(wl.roll);
-  // EPSD's rolling springs (ContactHistory), carried over where the old lists kept them.
-  const bool rolling_spring = model.rolling == RollingModel::epsd;
-  const bool carry_pair_roll = rolling_spring && old.pair_roll.size() == old.pair_history.size();
-  const bool carry_wall_roll = rolling_spring && old.wall_roll.size() == old.wall_history.size();
+}
 
-  // 0. Each particle's shares of the skin. A pair (i, j) is listed when its gap is below
-  //    h_i + h_j, and the lists stand while every particle stays within h_i of its rebuild
-  //    position carried along by one velocity U common to all (the mean flow): then
-  //    |(x_i - x_j) - (x_i0 - x_j0)| <= |dx_i - U t| + |dx_j - U t| <= h_i + h_j, so no pair can
-  //    close unseen, and a bed conveyed as a whole keeps its lists. The least share is skin / 2
-  //    (JKR's attached gap fits in two of them); a particle moving through the flow gets what
-  //    lasts skin_steps steps at its speed relative to U, up to skin_cap, so a few fast ones (a
-  //    falling feed) no longer force a rebuild every other step. Walls do not move with the
-  //    flow: a wall element is listed within r_i + w_i (+ skin / 2 for moving meshes) and each
-  //    particle stays within w_i of its rebuild position, w_i sized on its own speed.
-  const double h0 = 0.5 * skin;
+// 0. Each particle's shares of the skin (scratch_skin: pair shares, then wall shares, in the
+//    old order) and the frame velocity the pair shares are measured in. A pair (i, j) is listed
+//    when its gap is below h_i + h_j, and the lists stand while every particle stays within h_i
+//    of its rebuild position carried along by one velocity U common to all (the mean flow):
+//    then |(x_i - x_j) - (x_i0 - x_j0)| <= |dx_i - U t| + |dx_j - U t| <= h_i + h_j, so no pair
+//    can close unseen, and a bed conveyed as a whole keeps its lists. The least share is
+//    skin / 2 (JKR's attached gap fits in two of them); a particle moving through the flow gets
+//    what lasts skin_steps steps at its speed relative to U, up to skin_cap, so a few fast ones
+//    (a falling feed) no longer force a rebuild every other step. Walls do not move with the
+//    flow: a wall element is listed within r_i + w_i (+ skin / 2 for moving meshes) and each
+//    particle stays within w_i of its rebuild position, w_i sized on its own speed.
+Reach skin_shares(const Model& model, State& s) {
+  const Particles& p = s.p;
+  const double h0 = 0.5 * model.skin;
   double hmax = h0, wmax = h0;
   const double h_per_speed = model.skin_steps * model.dt;
   const double h_cap = std::max(h0, model.skin_cap);
@@ -396,7 +405,7 @@ void rebuild_neighbours(const Model& model, State& s) {
   const Vec3 u = s.skin_frame_velocity;
   const std::size_t n_old = p.size();
   const long n_old_l = static_cast<long>(n_old);
-  auto& h_unsorted = s.scratch_skin;  // pair shares, then wall shares
+  auto& h_unsorted = s.scratch_skin;
   h_unsorted.resize(2 * n_old);
   double rmax = 0.0;
 #pragma omp parallel for reduction(max : hmax, wmax, rmax) if (n_old_l > k_parallel_min)
@@ -410,11 +419,20 @@ void rebuild_neighbours(const Model& model, State& s) {
     wmax = std::max(wmax, hw);
     rmax = std::max(rmax, p.radius[i]);
   }
+  return Reach{h0, hmax, wmax, rmax};
+}
 
-  // 1. Drop removed particles (collected or lost), sort the rest by cell (stable radix sort).
+// 1. Removed particles (collected or lost) dropped, the rest sorted by cell (stable radix sort),
+//    the grid's cell ranges set, the shares in the new order (skin_half, wall_half), and
+//    scratch_new_index the new index of each old one (k_no_index: dropped). Returns the cell of
+//    each particle in the new order.
+std::vector<std::uint32_t> sort_by_cell(const Model& model, State& s, const Reach& r) {
+  Particles& p = s.p;
   CellGrid& grid = s.grid;
+  const std::size_t n_old = p.size();
+  const long n_old_l = static_cast<long>(n_old);
   const int dims0[3] = {grid.nx, grid.ny, grid.nz};
-  size_grid(model, 2.0 * (rmax + hmax), p.size(), grid);
+  size_grid(model, 2.0 * (r.rmax + r.hmax), p.size(), grid);
   const std::size_t ncell = static_cast<std::size_t>(grid.nx) * grid.ny * grid.nz;
   if (grid.nx != dims0[0] || grid.ny != dims0[1] || grid.nz != dims0[2] ||
       grid.first.size() != ncell) {
@@ -449,7 +467,7 @@ void rebuild_neighbours(const Model& model, State& s) {
   auto& order = s.scratch_order;
   sort_by_key(cell_of, static_cast<std::uint32_t>(ncell), order, s.scratch_sort);
   order.resize(n);
-  auto& new_index = s.scratch_new_index;  // of each old index, k_no_index when dropped
+  auto& new_index = s.scratch_new_index;
   new_index.assign(n_old, k_no_index);
   const long nl = static_cast<long>(n);
 #pragma omp parallel for schedule(static) if (nl > k_parallel_min)
@@ -461,7 +479,7 @@ void rebuild_neighbours(const Model& model, State& s) {
         if (new_index[i] != k_no_index) v[kept++] = new_index[i];
       v.resize(kept);
     }
-  std::vector<std::uint32_t> cell_sorted(n);  // cell of each particle in the new order
+  std::vector<std::uint32_t> cell_sorted(n);
   {
     // Each thread one contiguous part: the cells that begin in it (ascending, joined in order)
     // and the ends of those that end in it.
@@ -486,6 +504,7 @@ void rebuild_neighbours(const Model& model, State& s) {
     for (const auto& v : begun) grid.occupied.insert(grid.occupied.end(), v.begin(), v.end());
   }
   p.permute(order);
+  const auto& h_unsorted = s.scratch_skin;
   s.skin_half.resize(n);
   s.wall_half.resize(n);
 #pragma omp parallel for schedule(static) if (nl > k_parallel_min)
@@ -495,11 +514,136 @@ void rebuild_neighbours(const Model& model, State& s) {
   }
   grid.n_sorted = n;
   s.removed_pending = 0;
+  return cell_sorted;
+}
 
-  // 2. Half pair list in one pass: the particles are cut into chunks of consecutive indices,
-  //    each chunk's rows go to its own buffer, and the buffers are joined in chunk order. Each i
-  //    visits its neighbour cells in ascending cell order, so its row is ascending in j and the
-  //    list is the same for any thread count and any chunking.
+// The occupied neighbour cells of one cell from it on, in ascending cell order (the own cell
+// first), found once per cell and scanned by each of its particles: their particles j0..j1,
+// the image shift, and which side of the own cell they lie on along each axis.
+struct CellSegments {
+  Segment seg[27];
+  int nseg = 0;
+  AxisCells xs, ys, zs;
+  int cx = 0, cy = 0, cz = 0;
+};
+
+void find_segments(const Model& model, const CellGrid& grid, const std::array<int, 3>& ax,
+                   const Vec3& len, std::size_t own, CellSegments& cs) {
+  const std::uint32_t* cfirst = grid.first.data();
+  const std::uint32_t* clast = grid.last.data();
+  cs.cx = static_cast<int>(own / grid.stride[0] % static_cast<std::size_t>(grid.nx));
+  cs.cy = static_cast<int>(own / grid.stride[1] % static_cast<std::size_t>(grid.ny));
+  cs.cz = static_cast<int>(own / grid.stride[2] % static_cast<std::size_t>(grid.nz));
+  cs.xs = axis_cells(cs.cx, grid.nx, model.periodic[0], len.x);
+  cs.ys = axis_cells(cs.cy, grid.ny, model.periodic[1], len.y);
+  cs.zs = axis_cells(cs.cz, grid.nz, model.periodic[2], len.z);
+  // Slowest axis outermost, so the cells come in ascending order. Each axis's part of a cell:
+  // its index offset, its shift and gap index (zero on the other axes).
+  struct Term {
+    std::size_t off;
+    double sx, sy, sz;
+    int qx, qy, qz;
+  };
+  Term t[3][3];
+  int nt[3];
+  const AxisCells* acs[3] = {&cs.xs, &cs.ys, &cs.zs};
+  for (int sl = 0; sl < 3; ++sl) {
+    const int a = ax[static_cast<std::size_t>(sl)];
+    const AxisCells& ac = *acs[a];
+    nt[sl] = ac.n;
+    for (int v = 0; v < ac.n; ++v) {
+      Term& tm = t[sl][v];
+      tm = Term{static_cast<std::size_t>(ac.cell[v]) * grid.stride[a], 0.0, 0.0, 0.0, 0, 0, 0};
+      if (a == 0) tm.sx = ac.shift[v], tm.qx = v;
+      if (a == 1) tm.sy = ac.shift[v], tm.qy = v;
+      if (a == 2) tm.sz = ac.shift[v], tm.qz = v;
+    }
+  }
+  // Cells next to each other along the fastest axis (stride 1) hold consecutive particles: one
+  // segment for them where the image shift is the same, whose gap along that axis is the own
+  // column's (0), so that the segment is pruned on the other two axes only. The list is the
+  // same (pruning only skips candidates out of reach, and the row stays ascending); fewer,
+  // longer segments suit the vector scan.
+  const int a0 = ax[0];
+  const AxisCells& fast = *acs[a0];
+  const int own_col = a0 == 0 ? cs.cx : (a0 == 1 ? cs.cy : cs.cz);
+  int v_own = 0;
+  for (int v = 0; v < fast.n; ++v)
+    if (fast.cell[v] == own_col) v_own = v;
+  int nseg = 0;
+  Segment* seg = cs.seg;
+  for (int u2 = 0; u2 < nt[2]; ++u2)
+    for (int u1 = 0; u1 < nt[1]; ++u1) {
+      const int row_first = nseg;  // segments of this row of cells
+      for (int u0 = 0; u0 < nt[0]; ++u0) {
+        const Term &t0 = t[0][u0], &t1 = t[1][u1], &t2 = t[2][u2];
+        const std::size_t cell = t2.off + t1.off + t0.off;
+        if (cell < own || cfirst[cell] == clast[cell]) continue;  // before i, or empty
+        // (The shifts are 0 or +-L: the sums are exact.)
+        const Segment next{cfirst[cell],          clast[cell],           t0.sx + t1.sx + t2.sx,
+                           t0.sy + t1.sy + t2.sy, t0.sz + t1.sz + t2.sz, t0.qx + t1.qx + t2.qx,
+                           t0.qy + t1.qy + t2.qy, t0.qz + t1.qz + t2.qz};
+        if (nseg > row_first) {
+          Segment& prev = seg[nseg - 1];
+          if (prev.j1 == next.j0 && prev.sx == next.sx && prev.sy == next.sy &&
+              prev.sz == next.sz) {
+            prev.j1 = next.j1;
+            (a0 == 0 ? prev.qx : (a0 == 1 ? prev.qy : prev.qz)) = v_own;
+            continue;
+          }
+        }
+        seg[nseg++] = next;
+      }
+    }
+  cs.nseg = nseg;
+}
+
+// Row i of the half list, scalar: the candidates of the segments within reach2 of sphere i (as
+// scan_row_v4(), whose list it gives), each kept by advancing m without a branch; periodic axes
+// of fewer than 3 cells (bits of k_mask) take the minimum image per pair. buf grows as needed.
+// Returns the new m.
+template <int k_mask>
+std::size_t scan_row(const SphereColumns& sp, const Segment* seg, int nseg, const double* gx,
+                     const double* gy, const double* gz, double reach2, std::uint32_t i,
+                     const Vec3& len, std::vector<std::uint32_t>& buf, std::size_t m) {
+  const double *spx = sp.x.data(), *spy = sp.y.data(), *spz = sp.z.data(), *spr = sp.r.data();
+  const double xi = spx[i], yi = spy[i], zi = spz[i], ri = spr[i];
+  for (int g = 0; g < nseg; ++g) {
+    const Segment& sg = seg[g];
+    if ((gz[sg.qz] + gy[sg.qy]) + gx[sg.qx] > reach2) continue;  // out of reach
+    const std::uint32_t j1 = sg.j1;
+    // The own cell (the first segment): only the particles after i.
+    std::uint32_t j = sg.j0 <= i ? i + 1 : sg.j0;
+    const double sx = sg.sx, sy = sg.sy, sz = sg.sz;
+    if (j < j1 && buf.size() < m + (j1 - j)) buf.resize(2 * (m + (j1 - j)) + 256);
+    std::uint32_t* out = buf.data();
+    for (; j < j1; ++j) {
+      // (x_i - x_j) - shift: the same operations as Model::min_image's.
+      double dx = (xi - spx[j]) - sx, dy = (yi - spy[j]) - sy, dz = (zi - spz[j]) - sz;
+      if constexpr (k_mask & 1) dx = min_image_1d(dx, len.x);
+      if constexpr (k_mask & 2) dy = min_image_1d(dy, len.y);
+      if constexpr (k_mask & 4) dz = min_image_1d(dz, len.z);
+      const double cut = ri + spr[j];
+      out[m] = j;
+      m += dx * dx + dy * dy + dz * dz < cut * cut ? 1 : 0;
+    }
+  }
+  return m;
+}
+
+// 2. The half pair list in one pass: the particles are cut into chunks of consecutive indices,
+//    each chunk's rows go to its own buffer, and the buffers are joined in chunk order. Each i
+//    visits its neighbour cells in ascending cell order, so its row is ascending in j and the
+//    list is the same for any thread count and any chunking. The contacts start without memory.
+void build_pair_rows(const Model& model, State& s, const std::vector<std::uint32_t>& cell_sorted,
+                     const Reach& r) {
+  const Particles& p = s.p;
+  const CellGrid& grid = s.grid;
+  auto& pl = s.pairs;
+  const std::size_t n = cell_sorted.size();
+  const long nl = static_cast<long>(n);
+  const std::size_t ncell = static_cast<std::size_t>(grid.nx) * grid.ny * grid.nz;
+  const bool rolling_spring = model.rolling == RollingModel::epsd;
   const double* rad = p.radius.data();
   const Vec3* pos = p.pos.data();
   auto& spheres = s.scratch_spheres;  // centre and reach (radius + share), one column each
@@ -508,7 +652,6 @@ void rebuild_neighbours(const Model& model, State& s) {
   spheres.z.resize(n);
   spheres.r.resize(n);
   const double* hs = s.skin_half.data();
-  const double* hw = s.wall_half.data();
 #pragma omp parallel for schedule(static) if (nl > k_parallel_min)
   for (long i = 0; i < nl; ++i) {
     spheres.x[i] = pos[i].x;
@@ -532,14 +675,13 @@ void rebuild_neighbours(const Model& model, State& s) {
     const int na = a == 0 ? grid.nx : (a == 1 ? grid.ny : grid.nz);
     if (model.periodic[a] && na < 3) mask |= 1 << a;
   }
+  const double rmax = r.rmax, hmax = r.hmax;
   auto build = [&](auto mask_c) {
     constexpr int k_mask = decltype(mask_c)::value;
     const Vec3 len{model.period(0), model.period(1), model.period(2)};
     const double *spx = spheres.x.data(), *spy = spheres.y.data(), *spz = spheres.z.data(),
                  *spr = spheres.r.data();
     const Vec3 w{1.0 / grid.inv_cell[0], 1.0 / grid.inv_cell[1], 1.0 / grid.inv_cell[2]};
-    const std::uint32_t* cfirst = grid.first.data();
-    const std::uint32_t* clast = grid.last.data();
     const std::array<int, 3> ax = axis_order(grid);
 #pragma omp parallel for schedule(dynamic, 1) if (nchunk > 1)
     for (long ch = 0; ch < nchunk; ++ch) {
@@ -550,83 +692,15 @@ void rebuild_neighbours(const Model& model, State& s) {
       const std::size_t lo = static_cast<std::size_t>(nl * ch / nchunk);
       const std::size_t hi = static_cast<std::size_t>(nl * (ch + 1) / nchunk);
       std::size_t own = ncell;  // cell of the segments below
-      // The occupied neighbour cells of `own` from it on, in ascending cell order (the own cell
-      // first), found once per cell and scanned by each of its particles: their particles
-      // j0..j1, the image shift, and which side of the own cell they lie on along each axis.
-      Segment seg[27];
-      int nseg = 0;
-      AxisCells xs, ys, zs;
-      int cx = 0, cy = 0, cz = 0;
+      CellSegments cs;
       for (std::size_t i = lo; i < hi; ++i) {
         const std::size_t ci = cell_sorted[i];
         if (ci != own) {
           own = ci;
-          cx = static_cast<int>(ci / grid.stride[0] % static_cast<std::size_t>(grid.nx));
-          cy = static_cast<int>(ci / grid.stride[1] % static_cast<std::size_t>(grid.ny));
-          cz = static_cast<int>(ci / grid.stride[2] % static_cast<std::size_t>(grid.nz));
-          xs = axis_cells(cx, grid.nx, model.periodic[0], len.x);
-          ys = axis_cells(cy, grid.ny, model.periodic[1], len.y);
-          zs = axis_cells(cz, grid.nz, model.periodic[2], len.z);
-          // Slowest axis outermost, so the cells come in ascending order. Each axis's part of
-          // a cell: its index offset, its shift and gap index (zero on the other axes).
-          struct Term {
-            std::size_t off;
-            double sx, sy, sz;
-            int qx, qy, qz;
-          };
-          Term t[3][3];
-          int nt[3];
-          const AxisCells* acs[3] = {&xs, &ys, &zs};
-          for (int sl = 0; sl < 3; ++sl) {
-            const int a = ax[static_cast<std::size_t>(sl)];
-            const AxisCells& ac = *acs[a];
-            nt[sl] = ac.n;
-            for (int v = 0; v < ac.n; ++v) {
-              Term& tm = t[sl][v];
-              tm = Term{
-                  static_cast<std::size_t>(ac.cell[v]) * grid.stride[a], 0.0, 0.0, 0.0, 0, 0, 0};
-              if (a == 0) tm.sx = ac.shift[v], tm.qx = v;
-              if (a == 1) tm.sy = ac.shift[v], tm.qy = v;
-              if (a == 2) tm.sz = ac.shift[v], tm.qz = v;
-            }
-          }
-          // Cells next to each other along the fastest axis (stride 1) hold consecutive
-          // particles: one segment for them where the image shift is the same, whose gap along
-          // that axis is the own column's (0), so that the segment is pruned on the other two
-          // axes only. The list is the same (pruning only skips candidates out of reach, and the
-          // row stays ascending); fewer, longer segments suit the vector scan.
-          const int a0 = ax[0];
-          const AxisCells& fast = *acs[a0];
-          const int own_col = a0 == 0 ? cx : (a0 == 1 ? cy : cz);
-          int v_own = 0;
-          for (int v = 0; v < fast.n; ++v)
-            if (fast.cell[v] == own_col) v_own = v;
-          nseg = 0;
-          for (int u2 = 0; u2 < nt[2]; ++u2)
-            for (int u1 = 0; u1 < nt[1]; ++u1) {
-              const int row_first = nseg;  // segments of this row of cells
-              for (int u0 = 0; u0 < nt[0]; ++u0) {
-                const Term &t0 = t[0][u0], &t1 = t[1][u1], &t2 = t[2][u2];
-                const std::size_t cell = t2.off + t1.off + t0.off;
-                if (cell < own || cfirst[cell] == clast[cell]) continue;  // before i, or empty
-                // (The shifts are 0 or +-L: the sums are exact.)
-                const Segment next{cfirst[cell],          clast[cell],
-                                   t0.sx + t1.sx + t2.sx, t0.sy + t1.sy + t2.sy,
-                                   t0.sz + t1.sz + t2.sz, t0.qx + t1.qx + t2.qx,
-                                   t0.qy + t1.qy + t2.qy, t0.qz + t1.qz + t2.qz};
-                if (nseg > row_first) {
-                  Segment& prev = seg[nseg - 1];
-                  if (prev.j1 == next.j0 && prev.sx == next.sx && prev.sy == next.sy &&
-                      prev.sz == next.sz) {
-                    prev.j1 = next.j1;
-                    (a0 == 0 ? prev.qx : (a0 == 1 ? prev.qy : prev.qz)) = v_own;
-                    continue;
-                  }
-                }
-                seg[nseg++] = next;
-              }
-            }
+          find_segments(model, grid, ax, len, own, cs);
         }
+        const Segment* seg = cs.seg;
+        const int nseg = cs.nseg;
         const std::size_t row0 = m;
         const double xi = spx[i], yi = spy[i], zi = spz[i];
         const double ri = spr[i];  // r_i + h_i
@@ -635,9 +709,9 @@ void rebuild_neighbours(const Model& model, State& s) {
         const double reach = (ri + rmax + hmax) * (1.0 + 1e-9) + 1e-12;
         const double reach2 = reach * reach;
         double gx[3], gy[3], gz[3];  // squared distance to each neighbour cell along each axis
-        axis_gaps(xs, xi - grid.origin.x, cx, w.x, gx);
-        axis_gaps(ys, yi - grid.origin.y, cy, w.y, gy);
-        axis_gaps(zs, zi - grid.origin.z, cz, w.z, gz);
+        axis_gaps(cs.xs, xi - grid.origin.x, cs.cx, w.x, gx);
+        axis_gaps(cs.ys, yi - grid.origin.y, cs.cy, w.y, gy);
+        axis_gaps(cs.zs, zi - grid.origin.z, cs.cz, w.z, gz);
 #if PDEM_SCAN_V4
         if (k_mask == 0 && scan_v4) {
           std::size_t most = 8;  // (8 spare entries: the vector scan stores whole vectors)
@@ -649,26 +723,8 @@ void rebuild_neighbours(const Model& model, State& s) {
           continue;
         }
 #endif
-        for (int g = 0; g < nseg; ++g) {
-          const Segment& sg = seg[g];
-          if ((gz[sg.qz] + gy[sg.qy]) + gx[sg.qx] > reach2) continue;  // out of reach
-          const std::uint32_t j1 = sg.j1;
-          // The own cell (the first segment): only the particles after i.
-          std::uint32_t j = sg.j0 <= i ? static_cast<std::uint32_t>(i + 1) : sg.j0;
-          const double sx = sg.sx, sy = sg.sy, sz = sg.sz;
-          if (j < j1 && buf.size() < m + (j1 - j)) buf.resize(2 * (m + (j1 - j)) + 256);
-          std::uint32_t* out = buf.data();
-          for (; j < j1; ++j) {
-            // (x_i - x_j) - shift: the same operations as Model::min_image's.
-            double dx = (xi - spx[j]) - sx, dy = (yi - spy[j]) - sy, dz = (zi - spz[j]) - sz;
-            if constexpr (k_mask & 1) dx = min_image_1d(dx, len.x);
-            if constexpr (k_mask & 2) dy = min_image_1d(dy, len.y);
-            if constexpr (k_mask & 4) dz = min_image_1d(dz, len.z);
-            const double cut = ri + spr[j];
-            out[m] = j;
-            m += dx * dx + dy * dy + dz * dz < cut * cut ? 1 : 0;
-          }
-        }
+        m = scan_row<k_mask>(spheres, seg, nseg, gx, gy, gz, reach2, static_cast<std::uint32_t>(i),
+                             len, buf, m);
         pl.begin[i + 1] = static_cast<std::uint32_t>(m - row0);
       }
       chunk_len[static_cast<std::size_t>(ch)] = m;
@@ -723,12 +779,22 @@ void rebuild_neighbours(const Model& model, State& s) {
       std::fill(pl.row.begin() + pl.begin[i], pl.row.begin() + pl.begin[i + 1],
                 static_cast<std::uint32_t>(i));
   }
+}
 
-  // 3. The pairs crossing chunks (j in a later chunk than i), grouped by j, ascending pair index.
-  index_pair_chunks(pl, n);
-
-  // 4. Wall candidates: every wall element within radius + skin, found through the cell grid,
-  //    element by element in parallel; each particle's candidates in ascending element order.
+// 4. Wall candidates: every wall element within radius + share, found through the cell grid,
+//    element by element in parallel; each particle's candidates in ascending element order. The
+//    contacts start without memory.
+void find_wall_candidates(const Model& model, State& s, const Reach& r) {
+  const Particles& p = s.p;
+  const CellGrid& grid = s.grid;
+  auto& wl = s.walls;
+  const auto n = static_cast<std::uint32_t>(p.size());
+  const long nl = static_cast<long>(n);
+  const double* rad = p.radius.data();
+  const Vec3* pos = p.pos.data();
+  const double* hw = s.wall_half.data();
+  const double h0 = r.h0, rmax = r.rmax, wmax = r.wmax;
+  const bool rolling_spring = model.rolling == RollingModel::epsd;
   const std::uint32_t ne = model.wall_elements();
   auto& cand = s.scratch_wall_cands;  // (ne) candidate particles of each element
   if (cand.size() < ne) cand.resize(ne);
@@ -775,11 +841,21 @@ void rebuild_neighbours(const Model& model, State& s) {
     for (std::uint32_t e = 0; e < ne; ++e)
       for (const std::uint32_t i : cand[e]) wl.elem[fill[i]++] = e;
   }
+}
 
-  // 5. Carry the memory over: each old contact with memory whose particles both stay finds its
-  //    slot in the new row of the first of them (rows are short). The old rows cover the
-  //    particles of the last rebuild; those inserted since come after them and have none. Two
-  //    old contacts never share a new slot, so the rows are shared among threads freely.
+// 5. The memory carried over: each old contact with memory whose particles both stay finds its
+//    slot in the new row of the first of them (rows are short). The old rows cover the
+//    particles of the last rebuild; those inserted since come after them and have none. Two
+//    old contacts never share a new slot, so the rows are shared among threads freely. EPSD's
+//    rolling springs (ContactHistory) come along where the old lists kept them.
+void carry_memory(const Model& model, State& s) {
+  auto& pl = s.pairs;
+  auto& wl = s.walls;
+  const OldLists& old = s.old_lists;
+  const auto& new_index = s.scratch_new_index;
+  const bool rolling_spring = model.rolling == RollingModel::epsd;
+  const bool carry_pair_roll = rolling_spring && old.pair_roll.size() == old.pair_history.size();
+  const bool carry_wall_roll = rolling_spring && old.wall_roll.size() == old.wall_history.size();
   const long n_old_rows = old.pair_begin.empty() ? 0 : static_cast<long>(old.pair_begin.size()) - 1;
 #pragma omp parallel for schedule(dynamic, 1024) if (n_old_rows > k_parallel_min)
   for (long oi = 0; oi < n_old_rows; ++oi) {
@@ -818,7 +894,13 @@ void rebuild_neighbours(const Model& model, State& s) {
         }
     }
   }
+}
 
+// The body records side by side, the rebuild positions, the threads' shares.
+void finish_rebuild(const Model& model, State& s, const Reach& r) {
+  Particles& p = s.p;
+  const std::size_t n = p.size();
+  const long nl = static_cast<long>(n);
   s.bodies.resize(n);
   const std::uint16_t material0 = n > 0 ? p.material[0] : 0;
   bool one_material = n > 0;
@@ -830,10 +912,24 @@ void rebuild_neighbours(const Model& model, State& s) {
   }
   s.bodies_material = one_material ? material0 : -1;
   plan_thread_shares(s, omp_get_max_threads(), model.engine.measured_shares);
-  s.list_rmax = rmax;
+  s.list_rmax = r.rmax;
   s.rebuild_time = s.time;
   s.rebuilds += 1;
   s.needs_rebuild = false;
+}
+
+}  // namespace
+
+void rebuild_neighbours(const Model& model, State& s) {
+  move_lists_aside(s);
+  const Reach r = skin_shares(model, s);
+  const std::vector<std::uint32_t> cell_sorted = sort_by_cell(model, s, r);
+  build_pair_rows(model, s, cell_sorted, r);
+  // 3. The pairs crossing chunks (j in a later chunk than i), grouped by j, ascending pair index.
+  index_pair_chunks(s.pairs, cell_sorted.size());
+  find_wall_candidates(model, s, r);
+  carry_memory(model, s);
+  finish_rebuild(model, s, r);
 }
 
 }  // namespace pdem
