@@ -31,21 +31,6 @@ std::size_t crush_pinched(const Model& model, State& state);
 // Whether some pair is in contact deeper than the overlap limit (what crush_pinched() removes).
 bool any_pinched(const Model& model, const State& state);
 
-// Flags k_through_upper on every particle whose centre lies between two rolls of the screen's
-// upper deck, below the line of their axes (where a gap is narrowest: it has passed it) by up to
-// a quarter of a roll's diameter (well above the lower deck's bed): a pellet falling through takes
-// some 20 ms (hundreds of steps) to cross that band, so a look every 32 steps sees every one. The
-// flag goes with the particle into its sink's record (collected.csv `through_upper`), from which
-// the indices of each deck follow. Returns how many it flagged.
-std::size_t mark_upper_deck_passage(const Model& model, State& state);
-
-// Makes kinematic, moving with the pallet car, every pellet on the car over its last
-// `hold_length` before the exit, up to 1.5 nominal bed heights above the floor (where the exit's
-// sink reaches; ScreenInfo::car): the bed there stands for the bed continuing
-// down the grate, which holds the bed at the car's speed. Finishes the step first when there is
-// one to hold (and asks for a rebuild: the body records change). Returns how many it held.
-std::size_t hold_car_exit(const Model& model, State& state);
-
 // One line on a crushed particle, for the console.
 std::string describe(const CrushRecord& c);
 

@@ -24,6 +24,7 @@
 #include "io/checkpoint.hpp"
 #include "io/particle_csv.hpp"
 #include "io/vtk_writer.hpp"
+#include "machines/screen_sensors.hpp"
 #include "pelletdem/version.hpp"
 #include "physics/precision.hpp"
 #include "report/screen_drawing.hpp"
@@ -517,12 +518,12 @@ void run_steps(const Case& c, const RunOptions& opt, State& s, RunCounters& rc, 
     checkpoint_time = s.time;
     write_tables(status);
   };
-  // The guards (core/guards.hpp) every 32 steps: a run gone wrong stops with a diagnosis, the
-  // particles as they were then (failure_particles.vtp, for ParaView) and the last checkpoint
-  // named, instead of writing nonsense to its end.
+  // The screen's sensors (machines/screen_sensors.hpp), then the guards (core/guards.hpp), every
+  // 32 steps: a run gone wrong stops with a diagnosis, the particles as they were then
+  // (failure_particles.vtp, for ParaView) and the last checkpoint named, instead of writing
+  // nonsense to its end.
   auto guard = [&] {
-    mark_upper_deck_passage(m, s);
-    hold_car_exit(m, s);
+    screen_sensors(m, s);
     std::optional<std::string> finding;
     if (m.guard_overlap_action == Model::OverlapAction::crush && any_pinched(m, s)) {
       finish_step(m, s);
