@@ -100,12 +100,12 @@ int main(int argc, char** argv) {
     const pdem::Case c = pdem::load_case(case_path, sets);
     for (const auto& w : c.warnings) fmt::print(stderr, "warning: {}\n", w);
     if (draw->parsed()) {
-      if (!c.model.screen.present) {
+      if (!c.screen.present) {
         fmt::print(stderr, "error: {}: no [screen] to draw\n", case_path);
         return 2;
       }
       const std::string file = drawing_out.empty() ? c.model.name + "_screen.svg" : drawing_out;
-      pdem::write_file_atomic(file, pdem::report::screen_drawing_svg(c.model) + "\n");
+      pdem::write_file_atomic(file, pdem::report::screen_drawing_svg(c.model, c.screen) + "\n");
       fmt::print("{}: the screen as built -> {}\n", case_path, file);
       return 0;
     }
@@ -124,7 +124,7 @@ int main(int argc, char** argv) {
           "memory: at most ~{:.3g} particles at once (all it places and inserts, or a domain "
           "packed full), ~{:.3g} GB; a checkpoint ~{:.3g} MB (two kept)\n",
           me.particles, me.bytes / 1e9, me.checkpoint_bytes / 1e6);
-      if (m.screen.present) pdem::print_screen_summary(m);
+      if (c.screen.present) pdem::print_screen_summary(m, c.screen);
       return 0;
     }
     pdem::RunOptions opt;
@@ -138,7 +138,7 @@ int main(int argc, char** argv) {
     fmt::print("{}: {} steps, {:.3g} particle-steps/s, {:.2f} s wall -> {}/run.json{}\n", case_path,
                r.steps, r.wall_seconds > 0 ? r.particle_steps / r.wall_seconds : 0.0,
                r.wall_seconds, opt.out_dir, r.interrupted ? " (interrupted)" : "");
-    if (c.model.screen.present && !r.interrupted) pdem::report_screen_kpis(opt.out_dir);
+    if (c.screen.present && !r.interrupted) pdem::report_screen_kpis(opt.out_dir);
     pdem::write_report_or_warn(opt.out_dir);
     return r.interrupted ? 130 : 0;
   });

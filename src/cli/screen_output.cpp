@@ -7,8 +7,7 @@
 
 namespace pdem {
 
-void print_screen_summary(const Model& m) {
-  const ScreenInfo& s = m.screen;
+void print_screen_summary(const Model& m, const ScreenInfo& s) {
   fmt::print(
       "screen: {} rolls over {:.3f} m, {} domain {:.3f} m wide, feed {:.4g} t/h per screen "
       "({:.4g} kg/s simulated)\n",

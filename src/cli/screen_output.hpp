@@ -6,10 +6,11 @@
 #include <nlohmann/json.hpp>
 
 #include "core/model.hpp"
+#include "machines/screen_info.hpp"
 
 namespace pdem {
 
-void print_screen_summary(const Model& m);
+void print_screen_summary(const Model& m, const ScreenInfo& screen);
 
 // Compute the indices of a finished screen run folder (kpis.json, partition.csv) and print them.
 // Returns 0, or 1 when the run never reached steady state (the indices are still written).

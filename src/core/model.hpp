@@ -10,7 +10,6 @@
 #include "core/vec3.hpp"
 #include "geometry/mesh.hpp"
 #include "geometry/walls.hpp"
-#include "machines/screen_info.hpp"
 #include "physics/pair_params.hpp"
 #include "scene/feed.hpp"
 
@@ -109,7 +108,6 @@ struct Model {
     bool measured_shares = true;
   } engine;
   OutputSpec output;
-  ScreenInfo screen;  // filled by the roller-screen builder
 
   std::size_t nmat() const { return materials.size(); }
   double period(int axis) const { return domain_max[axis] - domain_min[axis]; }

@@ -611,7 +611,7 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
   if (screen) {
     TomlReader sr(*root.table("screen"), "screen", path);
     sr.string("materials", "");
-    build_roller_screen(ctx, sr, m);
+    build_roller_screen(ctx, sr, m, c.screen);
     sr.finish();
   }
 
@@ -654,10 +654,10 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
     out.fail("particles_interval", "particles_csv needs particles_interval > 0 (s)");
   // A pallet car's bed is measured from the particle snapshots: written by default, one each
   // time the car has carried a new bed into the measuring windows.
-  if (m.screen.car.present && m.output.particles_csv.empty()) {
+  if (c.screen.car.present && m.output.particles_csv.empty()) {
     m.output.particles_csv = "particles.csv";
     if (m.output.particles_interval <= 0.0)
-      m.output.particles_interval = m.screen.car.measure_interval;
+      m.output.particles_interval = c.screen.car.measure_interval;
   }
   m.output.streams_csv = out.file_name("streams_csv", "streams.csv");
   m.output.streams_interval = out.positive("streams_interval", 0.5);

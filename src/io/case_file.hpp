@@ -7,6 +7,7 @@
 
 #include "core/model.hpp"
 #include "core/step.hpp"
+#include "machines/screen_info.hpp"
 
 namespace pdem {
 
@@ -19,6 +20,9 @@ struct Case {
   // What set dt: "given", "rayleigh" (25 % of rayleigh_time) or "jkr_dashpots" (the limit a
   // cohesive bed's dashpots need, below that: docs/physics.md, "Time step").
   std::string dt_rule;
+  // What the roller-screen builder made (present: false without a [screen]): the decks, the
+  // sections, the streams, the car, for the sensors, the outputs and the analysis.
+  ScreenInfo screen;
 };
 
 // Bytes one particle costs at most while a run holds it: the engine's arrays with its contacts

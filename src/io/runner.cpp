@@ -87,11 +87,12 @@ std::string classes_csv(const Model& m, const State& s) {
 }
 
 // streams.csv: mass and count collected per sink and size class in each time bin (long format).
-std::string streams_csv(const Model& m, const State& s) {
+std::string streams_csv(const Case& c, const State& s) {
+  const Model& m = c.model;
   // A screen's table also gives each row as t/h per whole screen (the slice's rate scaled by
   // width over simulated width), so that no one rescales by hand.
-  const bool screen = m.screen.present && m.screen.simulated_width > 0.0;
-  const double to_screen_tph = screen ? 3.6 * m.screen.width / m.screen.simulated_width : 0.0;
+  const bool screen = c.screen.present && c.screen.simulated_width > 0.0;
+  const double to_screen_tph = screen ? 3.6 * c.screen.width / c.screen.simulated_width : 0.0;
   std::string t = std::string("t_start,t_end,sink,class,diameter_mm,mass_kg,count") +
                   (screen ? ",screen_tph\n" : "\n");
   const double w = m.output.streams_interval;
@@ -130,8 +131,9 @@ std::string streams_csv(const Model& m, const State& s) {
 
 // collected.csv: every particle a sink took, in the order taken.
 // With an upper deck, `through_upper`: 1 for a particle that fell through its gaps.
-std::string collected_csv(const Model& m, const State& s) {
-  const bool upper = m.screen.upper_deck.present;
+std::string collected_csv(const Case& c, const State& s) {
+  const Model& m = c.model;
+  const bool upper = c.screen.upper_deck.present;
   std::string t = upper ? "t,id,sink,class,diameter_mm,mass_kg,x,y,z,through_upper\n"
                         : "t,id,sink,class,diameter_mm,mass_kg,x,y,z\n";
   for (std::size_t k = 0; k < m.sinks.size(); ++k)
@@ -265,8 +267,8 @@ nlohmann::json run_json(const Case& c, const State& s, const RunSummary& r, int 
                    {"shortfall_kg", s.factories[f].shortfall_kg}});
   j["factories"] = fac;
   j["streams_interval"] = m.output.streams_interval;
-  if (m.screen.present) {
-    const ScreenInfo& si = m.screen;
+  if (c.screen.present) {
+    const ScreenInfo& si = c.screen;
     nlohmann::json streams = nlohmann::json::array(), sections = nlohmann::json::array();
     for (const auto& st : si.streams) streams.push_back({{"sink", st.sink}, {"kind", st.kind}});
     for (const auto& sec : si.sections) sections.push_back(section_json(sec, true));
@@ -371,7 +373,7 @@ void run_steps(const Case& c, const RunOptions& opt, State& s, RunCounters& rc, 
   std::unique_ptr<VtkSeries> vtk;
   if (m.output.vtk_interval > 0.0) {
     vtk = std::make_unique<VtkSeries>(out);
-    if (m.screen.present) vtk->set_size_categories({m.screen.fines_below, m.screen.coarse_above});
+    if (c.screen.present) vtk->set_size_categories({c.screen.fines_below, c.screen.coarse_above});
     if (resumed) vtk->restore(rc.vtk_particles, rc.vtk_walls);
   }
   auto maybe_vtk = [&] {
@@ -451,8 +453,8 @@ void run_steps(const Case& c, const RunOptions& opt, State& s, RunCounters& rc, 
       tables_step = s.step;
       if (!m.factories.empty()) write_file_atomic(out / "classes.csv", classes_csv(m, s));
       if (!m.sinks.empty()) {
-        write_file_atomic(out / m.output.streams_csv, streams_csv(m, s));
-        write_file_atomic(out / "collected.csv", collected_csv(m, s));
+        write_file_atomic(out / m.output.streams_csv, streams_csv(c, s));
+        write_file_atomic(out / "collected.csv", collected_csv(c, s));
       }
     }
     nlohmann::json j = run_json(c, s, r, threads, status);
@@ -523,7 +525,7 @@ void run_steps(const Case& c, const RunOptions& opt, State& s, RunCounters& rc, 
   // (failure_particles.vtp, for ParaView) and the last checkpoint named, instead of writing
   // nonsense to its end.
   auto guard = [&] {
-    screen_sensors(m, s);
+    screen_sensors(c.screen, m, s);
     std::optional<std::string> finding;
     if (m.guard_overlap_action == Model::OverlapAction::crush && any_pinched(m, s)) {
       finish_step(m, s);
@@ -630,7 +632,8 @@ RunSummary run_case(const Case& c, const RunOptions& opt) {
   if (std::error_code ec; !fs::create_directories(out, ec) && ec)
     throw std::runtime_error("cannot make the output folder " + out.string() + ": " + ec.message());
   // The screen as built, labelled (the report shows it beside the case).
-  if (m.screen.present) write_file_atomic(out / "screen.svg", report::screen_drawing_svg(m) + "\n");
+  if (c.screen.present)
+    write_file_atomic(out / "screen.svg", report::screen_drawing_svg(m, c.screen) + "\n");
 
   State s;
   RunCounters rc;

@@ -258,8 +258,7 @@ LaidDeck lay_rolls(const std::vector<SectionSpec>& specs, const Deck& frame, Tom
 
 }  // namespace
 
-void build_roller_screen(const CaseContext& ctx, TomlReader& r, Model& m) {
-  ScreenInfo& info = m.screen;
+void build_roller_screen(const CaseContext& ctx, TomlReader& r, Model& m, ScreenInfo& info) {
   info.present = true;
   info.inclination_deg = r.number("inclination_deg", 15.0);
   if (info.inclination_deg < 0.0 || info.inclination_deg >= 60.0)

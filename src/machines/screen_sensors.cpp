@@ -7,8 +7,8 @@
 
 namespace pdem {
 
-std::size_t mark_upper_deck_passage(const Model& m, State& s) {
-  const UpperDeckInfo& u = m.screen.upper_deck;
+std::size_t mark_upper_deck_passage(const ScreenInfo& screen, State& s) {
+  const UpperDeckInfo& u = screen.upper_deck;
   if (!u.present) return 0;
   Particles& p = s.p;
   std::size_t n = 0;
@@ -26,8 +26,8 @@ std::size_t mark_upper_deck_passage(const Model& m, State& s) {
   return n;
 }
 
-std::size_t hold_car_exit(const Model& m, State& s) {
-  const CarInfo& c = m.screen.car;
+std::size_t hold_car_exit(const ScreenInfo& screen, const Model& m, State& s) {
+  const CarInfo& c = screen.car;
   if (!c.present || !(c.hold_length > 0.0)) return 0;
   Particles& p = s.p;
   const double x0 = c.x_end - c.hold_length;
@@ -50,9 +50,9 @@ std::size_t hold_car_exit(const Model& m, State& s) {
   return held.size();
 }
 
-void screen_sensors(const Model& m, State& s) {
-  mark_upper_deck_passage(m, s);
-  hold_car_exit(m, s);
+void screen_sensors(const ScreenInfo& screen, const Model& m, State& s) {
+  mark_upper_deck_passage(screen, s);
+  hold_car_exit(screen, m, s);
 }
 
 }  // namespace pdem

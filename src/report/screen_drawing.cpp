@@ -52,8 +52,7 @@ struct Scene {
   P down, normal;      // deck frame: downhill along the deck, and out of it
 };
 
-Scene scene_of(const Model& m) {
-  const ScreenInfo& s = m.screen;
+Scene scene_of(const Model& m, const ScreenInfo& s) {
   Scene sc;
   sc.theta = s.inclination_deg * k_pi / 180.0;
   sc.down = {std::cos(sc.theta), -std::sin(sc.theta)};
@@ -200,10 +199,9 @@ std::string gaps_text(const ScreenSection& sec) {
 
 }  // namespace
 
-std::string screen_drawing_svg(const Model& m, double width_px) {
-  const ScreenInfo& s = m.screen;
+std::string screen_drawing_svg(const Model& m, const ScreenInfo& s, double width_px) {
   if (!s.present) return {};
-  const Scene sc = scene_of(m);
+  const Scene sc = scene_of(m, s);
   if (sc.rolls.empty()) return {};
   const Roll& first = sc.rolls.front();
   const Roll& last = sc.rolls.back();

@@ -108,7 +108,7 @@ std::vector<CheckedRun> check_runs(const Study& s, const std::vector<StudyRun>& 
   for (const auto& r : runs) {
     try {
       const Case c = load_case(s.base_case.string(), r.overrides);
-      out.push_back({c.hash, c.model.screen.present});
+      out.push_back({c.hash, c.screen.present});
     } catch (const CaseError& e) {
       throw CaseError(e.file(), e.line(), e.key(),
                       fmt::format("in run {} of study {}: {}", r.std_order, s.name, e.what()));

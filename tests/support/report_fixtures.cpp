@@ -152,10 +152,8 @@ fs::path make_report_run(const fs::path& dir) {
   const double feed_kg_s = feed_tph / 3.6 * sim / width;
   const double density = 3500.0;
   // The drawing a run writes at its start, here of the shipped base screen.
-  std::ofstream(dir / "screen.svg")
-      << report::screen_drawing_svg(
-             load_case((fs::path(PDEM_SOURCE_DIR) / "cases" / "base_case.toml").string()).model)
-      << "\n";
+  const Case base = load_case((fs::path(PDEM_SOURCE_DIR) / "cases" / "base_case.toml").string());
+  std::ofstream(dir / "screen.svg") << report::screen_drawing_svg(base.model, base.screen) << "\n";
   // 36 classes from 5.9 to 22 mm, log-normal feed about 11.5 mm.
   std::vector<double> d, frac;
   double sum = 0.0;

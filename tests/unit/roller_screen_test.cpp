@@ -31,7 +31,7 @@ pdem::CaseError expect_error(const std::vector<std::string>& sets) {
 TEST(RollerScreen, BaseCaseHasTheSourcesGeometry) {
   const auto c = pdem::load_case(base_case().string());
   const auto& m = c.model;
-  const auto& s = m.screen;
+  const auto& s = c.screen;
   ASSERT_TRUE(s.present);
   EXPECT_EQ(s.rolls, 49);  // 36 + 6 + 6 gaps
   ASSERT_EQ(m.cylinders.size(), 49u);
@@ -70,7 +70,7 @@ TEST(RollerScreen, MixedDiametersKeepTopsAligned) {
   for (const auto& r : m.cylinders)
     EXPECT_NEAR(pdem::dot(r.center - first.center, up) - (first.radius - r.radius), 0.0, 1e-12);
   // 63.5 + 8.5 = 72 mm pitch: 41 gaps fit in 3.02 m.
-  EXPECT_EQ(m.screen.sections[0].rolls, 41);
+  EXPECT_EQ(c.screen.sections[0].rolls, 41);
 }
 
 TEST(RollerScreen, SliceAndHalfScaleTheFeed) {
@@ -153,7 +153,7 @@ TEST(RollerScreen, WarnsOfValuesNoScreenUses) {
 // their key.
 TEST(RollerScreen, PlantFiguresAreReadAndChecked) {
   const auto c = pdem::load_case(base_case().string());
-  const auto& p = c.model.screen.plant;
+  const auto& p = c.screen.plant;
   ASSERT_EQ(p.size(), 3u);
   auto find = [&](const std::string& key) -> const pdem::PlantFigure* {
     for (const auto& f : p)
@@ -166,7 +166,7 @@ TEST(RollerScreen, PlantFiguresAreReadAndChecked) {
   ASSERT_NE(find("onsize_share_8_16mm"), nullptr);
   EXPECT_TRUE(std::isnan(find("onsize_share_8_16mm")->value));
   EXPECT_DOUBLE_EQ(find("onsize_share_8_16mm")->low, 0.80);
-  EXPECT_FALSE(c.model.screen.plant_source.empty());
+  EXPECT_FALSE(c.screen.plant_source.empty());
 
   const auto pct = expect_error({"screen.plant.return_rate=11.5"});
   EXPECT_EQ(pct.key(), "screen.plant.return_rate");
@@ -189,19 +189,19 @@ TEST(RollerScreen, PlantFiguresAreReadAndChecked) {
                                          "onsize_14_tph = { value = 50.0, spread = 5.0 }\n"
                                          "oversize_d50_mm = 17.5\n"));
   const pdem::PlantFigure* chute = nullptr;
-  for (const auto& f : own.model.screen.plant)
+  for (const auto& f : own.screen.plant)
     if (f.key == "onsize_14_tph") chute = &f;
   ASSERT_NE(chute, nullptr);
   EXPECT_DOUBLE_EQ(chute->low, 45.0);
   EXPECT_DOUBLE_EQ(chute->high, 55.0);
-  EXPECT_EQ(own.model.screen.plant.size(), 5u);  // the base's three and these two
+  EXPECT_EQ(own.screen.plant.size(), 5u);  // the base's three and these two
   // An inline table replaces the base's figure whole (its band goes with it); a section
   // ([screen.feed.size_distribution]) changes only the keys it names.
   const auto again = pdem::load_case(write("again.toml",
                                            "return_rate = { value = 0.14, spread = 0.03 }\n"
                                            "[screen.feed.size_distribution]\n"
                                            "diameter_scale = 0.96\n"));
-  for (const auto& f : again.model.screen.plant)
+  for (const auto& f : again.screen.plant)
     if (f.key == "return_rate") {
       EXPECT_DOUBLE_EQ(f.value, 0.14);
       EXPECT_DOUBLE_EQ(f.low, 0.14 - 0.03);
@@ -241,7 +241,7 @@ std::string ddrs_error(const std::vector<std::string>& sets) {
 TEST(RollerScreen, DoubleDeckStandsAboveTheLowerOneAndFeedsTheCar) {
   const auto c = pdem::load_case(ddrs_case().string());
   const auto& m = c.model;
-  const auto& s = m.screen;
+  const auto& s = c.screen;
   ASSERT_TRUE(s.upper_deck.present);
   ASSERT_TRUE(s.car.present);
   // The lower deck: 2.5 m of 8.2 mm gaps between 94 mm rolls (pitch 102.2 mm: 24 gaps); the
@@ -303,7 +303,7 @@ TEST(RollerScreen, CompleteUpperDeckDischargesBeyondTheLowerOne) {
       pdem::load_case(ddrs_case().string(), {"screen.upper_deck.kind=\"complete\"",
                                              "screen.upper_deck.sections.upper.length=2.6",
                                              "screen.upper_deck.sections.upper.gap_mm=12.5"});
-  const auto& s = c.model.screen;
+  const auto& s = c.screen;
   EXPECT_EQ(s.upper_deck.rolls, 25);  // 2.6 m of 106.5 mm pitches: 24 gaps
   const auto& upper_last = c.model.cylinders.back();
   EXPECT_GT(upper_last.center.x, c.model.cylinders[24].center.x);

@@ -27,7 +27,7 @@ std::size_t count(const std::string& s, const std::string& what) {
 
 TEST(ScreenDrawing, LabelsComeFromTheBuiltScreen) {
   const auto c = pdem::load_case(base_case());
-  const std::string svg = pdem::report::screen_drawing_svg(c.model);
+  const std::string svg = pdem::report::screen_drawing_svg(c.model, c.screen);
   ASSERT_TRUE(svg.starts_with("<svg")) << svg.substr(0, 200);
   EXPECT_TRUE(svg.ends_with("</svg>"));
   // Every roll in each of the three views (the whole deck, the feed end, one gap), clipped.
@@ -47,7 +47,7 @@ TEST(ScreenDrawing, LabelsComeFromTheBuiltScreen) {
   const auto other =
       pdem::load_case(base_case(), {"screen.sections.undersize.gap_mm=9.5", "screen.feed.drop=0.25",
                                     "screen.inclination_deg=12"});
-  const std::string o = pdem::report::screen_drawing_svg(other.model);
+  const std::string o = pdem::report::screen_drawing_svg(other.model, other.screen);
   EXPECT_NE(o.find("gap 9.5 mm"), std::string::npos);
   EXPECT_NE(o.find("pitch 84.5 mm"), std::string::npos);
   EXPECT_NE(o.find("drop 0.25 m"), std::string::npos);
@@ -61,8 +61,8 @@ TEST(ScreenDrawing, AShortScreenIsDrawnToo) {
       base_case(), {"screen.sections.undersize.length=0.09",
                     "screen.sections.onsize_14.length=0.09", "screen.sections.onsize_18.length=0.1",
                     "screen.feed.head_offset=0.0", "screen.feed.drop=0.05"});
-  ASSERT_EQ(c.model.screen.rolls, 4);
-  const std::string svg = pdem::report::screen_drawing_svg(c.model);
+  ASSERT_EQ(c.screen.rolls, 4);
+  const std::string svg = pdem::report::screen_drawing_svg(c.model, c.screen);
   EXPECT_EQ(count(svg, "fill=\"#c8c8c8\""), 3u * 4u);
   EXPECT_NE(svg.find("gap 8.8 mm"), std::string::npos);
   EXPECT_EQ(svg.find("nan"), std::string::npos);
@@ -71,7 +71,7 @@ TEST(ScreenDrawing, AShortScreenIsDrawnToo) {
 
 TEST(ScreenDrawing, NoScreenNoDrawing) {
   const auto c = pdem::load_case((fs::path(PDEM_SOURCE_DIR) / "cases" / "roll_drop.toml").string());
-  EXPECT_TRUE(pdem::report::screen_drawing_svg(c.model).empty());
+  EXPECT_TRUE(pdem::report::screen_drawing_svg(c.model, c.screen).empty());
 }
 
 // docs/img/screen_base_case.svg is what `pelletdem draw cases/base_case.toml` writes: the docs'
@@ -83,7 +83,7 @@ TEST(ScreenDrawing, TheDocsDrawingIsTheProgramsOwn) {
   std::stringstream ss;
   ss << in.rdbuf();
   const auto c = pdem::load_case(base_case());
-  EXPECT_TRUE(ss.str() == pdem::report::screen_drawing_svg(c.model) + "\n")
+  EXPECT_TRUE(ss.str() == pdem::report::screen_drawing_svg(c.model, c.screen) + "\n")
       << doc << " is out of date: build/release/pelletdem draw cases/base_case.toml --out " << doc;
 }
 
