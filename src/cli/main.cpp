@@ -134,6 +134,8 @@ int main(int argc, char** argv) {
     opt.quiet = quiet;
     opt.resume = resume;
     opt.from_checkpoint = from_checkpoint;
+    if (c.screen.present)
+      opt.screen_svg = pdem::report::screen_drawing_svg(c.model, c.screen) + "\n";
     const pdem::RunSummary r = pdem::run_case(c, opt);
     fmt::print("{}: {} steps, {:.3g} particle-steps/s, {:.2f} s wall -> {}/run.json{}\n", case_path,
                r.steps, r.wall_seconds > 0 ? r.particle_steps / r.wall_seconds : 0.0,

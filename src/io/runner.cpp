@@ -27,7 +27,6 @@
 #include "machines/screen_sensors.hpp"
 #include "pelletdem/version.hpp"
 #include "physics/precision.hpp"
-#include "report/screen_drawing.hpp"
 
 namespace pdem {
 namespace {
@@ -87,12 +86,13 @@ std::string classes_csv(const Model& m, const State& s) {
 }
 
 // streams.csv: mass and count collected per sink and size class in each time bin (long format).
-std::string streams_csv(const Case& c, const State& s) {
-  const Model& m = c.model;
+std::string streams_csv(const Case& kase, const State& s) {
+  const Model& m = kase.model;
   // A screen's table also gives each row as t/h per whole screen (the slice's rate scaled by
   // width over simulated width), so that no one rescales by hand.
-  const bool screen = c.screen.present && c.screen.simulated_width > 0.0;
-  const double to_screen_tph = screen ? 3.6 * c.screen.width / c.screen.simulated_width : 0.0;
+  const ScreenInfo& si = kase.screen;
+  const bool screen = si.present && si.simulated_width > 0.0;
+  const double to_screen_tph = screen ? 3.6 * si.width / si.simulated_width : 0.0;
   std::string t = std::string("t_start,t_end,sink,class,diameter_mm,mass_kg,count") +
                   (screen ? ",screen_tph\n" : "\n");
   const double w = m.output.streams_interval;
@@ -632,8 +632,7 @@ RunSummary run_case(const Case& c, const RunOptions& opt) {
   if (std::error_code ec; !fs::create_directories(out, ec) && ec)
     throw std::runtime_error("cannot make the output folder " + out.string() + ": " + ec.message());
   // The screen as built, labelled (the report shows it beside the case).
-  if (c.screen.present)
-    write_file_atomic(out / "screen.svg", report::screen_drawing_svg(m, c.screen) + "\n");
+  if (!opt.screen_svg.empty()) write_file_atomic(out / "screen.svg", opt.screen_svg);
 
   State s;
   RunCounters rc;

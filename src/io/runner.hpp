@@ -18,6 +18,9 @@ struct RunOptions {
   // Start from another run's checkpoint (io/checkpoint.hpp, import_checkpoint()), not from the
   // case's own start.
   std::string from_checkpoint;
+  // Written as screen.svg in the output folder before the run starts, unless empty (the command
+  // line passes the screen as built, drawn: report/screen_drawing.hpp).
+  std::string screen_svg;
 };
 
 struct RunSummary {

@@ -270,6 +270,10 @@ TEST(ScreenChecks, ThePalletCarCarriesItsBedAtItsSpeed) {
   EXPECT_TRUE(fs::exists(dir / "bed.json"));
   EXPECT_TRUE(fs::exists(dir / "bed_profile.csv"));
   EXPECT_TRUE(fs::exists(dir / "bed_section.csv"));
+  // The run drew the screen as built at its start.
+  std::ifstream svg(dir / "screen.svg");
+  std::getline(svg, line);
+  EXPECT_EQ(line.rfind("<svg", 0), 0u) << line;
   // Deck by deck: the three 14 mm upper gaps pass more of the 6-7 mm pellets onto the lower deck
   // than of the product, and none of the 16 mm ones (larger than the gap: their column below);
   // the lower deck (under a partial upper deck) is fed everything.
