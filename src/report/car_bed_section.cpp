@@ -118,7 +118,10 @@ void car_bed_section(Page& page, const fs::path& dir, const json& run, const jso
       num((*bed).value("surface_voidage", json()), 2) +
       "; the solids are the pellets' exact volumes in each layer and window (bed.json, "
       "bed_profile.csv).</p>");
-  // Voidage and mean size by height, with their intervals.
+  // Voidage and mean size by height, with their intervals; the size inside the bed only (above
+  // its surface a layer holds a few pellets, some windows none, and their mean says little).
+  const json surface = (*bed).value("surface_voidage", json());
+  const double in_bed = surface.is_number() ? surface.get<double>() : 1.0;
   json values = json::array();
   for (const auto& l : (*bed)["layers"]) {
     const double z = 500.0 * (l["z_low_m"].get<double>() + l["z_high_m"].get<double>());
@@ -130,7 +133,8 @@ void car_bed_section(Page& page, const fs::path& dir, const json& run, const jso
           {{"height_mm", z}, {"what", what}, {"value", x}, {"lo", x - h}, {"hi", x + h}});
     };
     add("voidage", "voidage");
-    add("mean pellet size (mm)", "d_mean_mm");
+    const json v = l.value("voidage", json());
+    if (v.is_number() && v.get<double>() < in_bed) add("mean pellet size (mm)", "d_mean_mm");
   }
   if (!values.empty())
     page.chart("chart-car-bed",

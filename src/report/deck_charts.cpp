@@ -8,6 +8,7 @@
 #include <cmath>
 #include <map>
 #include <numbers>
+#include <optional>
 
 #include "io/csv_table.hpp"
 #include "report/pages.hpp"
@@ -130,8 +131,16 @@ json bed_chart(const fs::path& dir, const json& run, const json& kpis) {
   if (use.empty()) return nullptr;
   const std::size_t npitch = rolls.x.size() - 1;
   std::vector<double> volume(npitch, 0.0), momentum(npitch, 0.0);
+  std::size_t read = 0;  // frames read (one gone from the folder is left out, not fatal)
   for (const fs::path& f : use) {
-    const VtpFile v = read_vtp(f);
+    std::optional<VtpFile> vf;
+    try {
+      vf = read_vtp(f);
+    } catch (const std::exception&) {
+      continue;
+    }
+    const VtpFile& v = *vf;
+    ++read;
     const VtpArray* pts = v.find("Points/Points");
     const VtpArray* rad = v.find("PointData/radius");
     const VtpArray* vel = v.find("PointData/velocity");
@@ -149,11 +158,12 @@ json bed_chart(const fs::path& dir, const json& run, const json& kpis) {
       momentum[k] += vol * (vel->values[3 * i] * c - vel->values[3 * i + 2] * s);
     }
   }
+  if (read == 0) return nullptr;
   constexpr double k_solids = 0.6;  // the bed's solids fraction assumed for its depth
   json values = json::array();
   for (std::size_t k = 0; k < npitch; ++k) {
     const double pitch = rolls.x[k + 1] - rolls.x[k];
-    const double depth = volume[k] / static_cast<double>(use.size()) / (pitch * width * k_solids);
+    const double depth = volume[k] / static_cast<double>(read) / (pitch * width * k_solids);
     const double x = 0.5 * (rolls.x[k] + rolls.x[k + 1]);
     values.push_back({{"x", x}, {"what", "bed depth (mm)"}, {"value", 1e3 * depth}});
     if (volume[k] > 0.0)

@@ -152,6 +152,7 @@ constexpr Index k_indices[] = {
     {"feed_tph", "Feed"},
     {"undersize_tph", "Undersize"},
     {"onsize_tph", "On-size (product stream)"},
+    {"car_tph", "Onto the pallet car (the feeder's product)"},
     {"oversize_tph", "Oversize"},
     {"spill_tph", "Spill"},
     {"outflow_tph", "Outflow, all chutes"},

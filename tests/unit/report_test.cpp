@@ -293,3 +293,66 @@ TEST(ReportRun, CrushedPelletsCloseTheBalance) {
                    "class=\"n\"><b>0</b>"),
             std::string::npos);
 }
+
+// A run with a pallet car: the section on its bed, with the figures of kpis.json "bed", the
+// voidage of every layer charted and the mean size only of the layers inside the bed (the top
+// layer, above its surface, holds a pellet or two and an interval of tens of mm), the layer table
+// and the section drawn from bed_section.csv; the car's flow labelled in the indices.
+TEST(ReportRun, ThePalletCarsBedLayerByLayer) {
+  const fs::path dir = pdem::test::make_report_run(temp("car"));
+  nlohmann::json run = nlohmann::json::parse(pdem::test::read_text(dir / "run.json"));
+  run["screen"]["car"] = {{"window_x0_m", 1.0}, {"window_length_m", 0.15}, {"windows", 2},
+                          {"x_start_m", 0.8},   {"x_end_m", 1.5},          {"floor_z_m", -0.5}};
+  std::ofstream(dir / "run.json") << run.dump(2);
+  nlohmann::json kpis = nlohmann::json::parse(pdem::test::read_text(dir / "kpis.json"));
+  kpis["bed"] = {{"bed_height_m", 0.04}, {"bed_height_m_ci95", 0.002},
+                 {"voidage", 0.4165},    {"voidage_ci95", 0.0017},
+                 {"windows", 4},         {"snapshots", 2}};
+  kpis["screen"]["car_tph"] = 101.5;
+  std::ofstream(dir / "kpis.json") << kpis.dump(2);
+  nlohmann::json layers = nlohmann::json::array();
+  const double voidage[] = {0.35, 0.42, 0.97};
+  const double size[] = {10.25, 11.75, 13.5}, size_ci[] = {0.1, 0.2, 38.7};
+  for (int k = 0; k < 3; ++k)
+    layers.push_back({{"z_low_m", 0.02 * k},
+                      {"z_high_m", 0.02 * (k + 1)},
+                      {"voidage", voidage[k]},
+                      {"d_mean_mm", size[k]},
+                      {"d_mean_mm_ci95", size_ci[k]},
+                      {"windows", 4}});
+  std::ofstream(dir / "bed.json") << nlohmann::json{
+      {"surface_voidage", 0.6},
+      {"floor_z_m", -0.5},
+      {"layers", layers}}.dump();
+  std::ofstream(dir / "bed_section.csv") << "x_m,z_m,cut_radius_m,diameter_mm\n"
+                                            "1.1,-0.494,0.005,12.5\n1.12,-0.49,0.004,9.0\n";
+  pdem::write_report(dir);
+  const std::string h = pdem::test::read_text(dir / "report.html");
+  EXPECT_NE(h.find("<h2 id=\"car-bed\">The bed on the pallet car</h2>"), std::string::npos);
+  EXPECT_NE(h.find("0.4165 ± 0.0017"), std::string::npos);
+  // The chart's rows (keys in order: height_mm, hi, lo, value, what).
+  for (const char* e :
+       {"\"value\":0.35,\"what\":\"voidage\"", "\"value\":0.42,\"what\":\"voidage\"",
+        "\"value\":0.97,\"what\":\"voidage\"", "\"value\":10.25,\"what\":\"mean pellet size (mm)\"",
+        "\"value\":11.75,\"what\":\"mean pellet size (mm)\""})
+    EXPECT_NE(h.find(e), std::string::npos) << e;
+  // Above the surface: not charted.
+  EXPECT_EQ(h.find("\"value\":13.5,\"what\":\"mean pellet size (mm)\""), std::string::npos);
+  EXPECT_NE(h.find("13.5 ± 39"), std::string::npos);  // but in the layer table
+  // The 12.5 mm pellet to scale: the car's 0.7 m in 1000 px, its top 10 px from the top.
+  EXPECT_NE(h.find("<circle cx=\"428.6\" cy=\"21.4\" r=\"7.14\""), std::string::npos);
+  EXPECT_NE(h.find("from blue (9 mm) to red (12.5 mm)"), std::string::npos);
+  EXPECT_NE(h.find("<td>Onto the pallet car (the feeder's product)</td>"), std::string::npos);
+}
+
+// A frame of the series gone from the folder (copied without vtk/, or cleaned up by hand): the
+// page is still written, the bed along the deck from the frames that are left (before, the
+// whole report failed on the missing file).
+TEST(ReportRun, AMissingFrameLeavesTheBedChartToTheOthers) {
+  const fs::path dir = pdem::test::make_report_run(temp("frame_gone"));
+  ASSERT_TRUE(fs::remove(dir / "vtk" / "particles_1.vtp"));
+  const auto r = pdem::write_report(dir);
+  EXPECT_EQ(r.kind, "run");
+  const std::string h = pdem::test::read_text(dir / "report.html");
+  EXPECT_NE(h.find("speed along the deck (m/s)"), std::string::npos);  // the bed chart
+}
