@@ -179,8 +179,8 @@ struct State {
   bool needs_rebuild = true;
   // The last step left its gather and second half-kick to the next (step(), defer_kick).
   bool kick_pending = false;
-  // ... and its pair forces too (step.cpp, Model::engine.fused_pairs): the next step evaluates them in
-  // its first pass, particle by particle as their rows finish.
+  // ... and its pair forces too (step.cpp, Model::engine.fused_pairs): the next step evaluates
+  // them in its first pass, particle by particle as their rows finish.
   bool pairs_pending = false;
   // The step's first pass has set every force to gravity and every torque to zero (zero both for
   // removed particles), as the wall stage would begin: it skips that (one pass fewer).
