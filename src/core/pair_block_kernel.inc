@@ -246,18 +246,14 @@ void gather_block(PairBlock& b, const Particles& p, const BodyRecord* bodies,
     for (int l = 0; l < nl; ++l)
       if (b.touching[l] == 0.0 && b.overlap[l] >= 0.0) {
         b.touching[l] = 1.0;
-        const double reach = b.reach_i[l] * b.ri[l] + (Wall ? 0.0 : b.reach_j[l] * b.rj[l]);
+        const double reach =
+            jkr::reach(b.reach_i[l], b.ri[l], b.reach_j[l], Wall ? 0.0 : b.rj[l]);
         b.delta_max[l] =
             b.gamma[l] > 0.0 ? jkr::hold_overlap(b.r_eff[l], b.e_star[l], b.gamma[l], reach) : 0.0;
       }
 #pragma omp simd
-    for (int l = 0; l < nl; ++l) {
-      // Broken: below the break overlap, or (no cohesion) apart; as 0/1 arithmetic.
-      const double coh = b.gamma[l] > 0.0 ? 1.0 : 0.0;
-      const double below = b.overlap[l] < b.delta_max[l] ? 1.0 : 0.0;
-      const double apart = b.overlap[l] <= 0.0 ? 1.0 : 0.0;
-      b.active[l] = b.touching[l] * (1.0 - (coh * below + (1.0 - coh) * apart));
-    }
+    for (int l = 0; l < nl; ++l)
+      b.active[l] = b.touching[l] * jkr::holds(b.gamma[l], b.overlap[l], b.delta_max[l]);
   } else {
 #pragma omp simd
     for (int l = 0; l < nl; ++l) b.active[l] = b.overlap[l] > 0.0 ? 1.0 : 0.0;
@@ -276,7 +272,7 @@ void evaluate_pair_block(PairBlock& b, double dt) {
       b.lever_j[l] = 0.0;
       b.m_eff[l] = b.mass_i[l];
       if constexpr (NM == NormalModel::linear_cohesion)
-        b.load[l] = clamp0(b.ri[l] * b.ri[l] - b.dist[l] * b.dist[l]);  // area_sq
+        b.load[l] = linear_cohesion::wall_lens_sq(b.ri[l], b.dist[l]);  // area_sq
     }
   } else {
 #pragma omp simd
@@ -292,11 +288,8 @@ void evaluate_pair_block(PairBlock& b, double dt) {
       b.lever_j[l] = lj;
       const double inv_m = b.inv_m_i[l] + b.inv_m_j[l];
       b.m_eff[l] = LawCoef::quot(1.0, inv_m);  // inf for two kinematic particles: replaced below
-      if constexpr (NM == NormalModel::linear_cohesion) {
-        const double r_i = b.ri[l], r_j = b.rj[l];
-        const double xl = (b.d2[l] + r_i * r_i - r_j * r_j) * (0.5 * inv_dist);
-        b.load[l] = clamp0(r_i * r_i - xl * xl);  // area_sq until the normal part
-      }
+      if constexpr (NM == NormalModel::linear_cohesion)  // area_sq until the normal part
+        b.load[l] = linear_cohesion::lens_sq(b.d2[l], inv_dist, b.ri[l], b.rj[l]);
     }
     // Two kinematic particles: the mass mean (rare, so one by one).
     for (int l = 0; l < nl; ++l)
@@ -323,21 +316,15 @@ void evaluate_pair_block(PairBlock& b, double dt) {
       for (int l = 0; l < nl; ++l) {
         const double cr = b.jkr_c[l] * b.r_eff[l], rd = b.r_eff[l] * b.overlap[l];
         const double x = b.root[l];
-        const double x2 = x * x;
-        const double df = 4.0 * x2 * x - cr;
-        const double f = x2 * x2 - cr * x - rd;
-        const double den = df * df - 6.0 * x2 * f;
-        const double dx = f * df / den;  // not used where df <= 0 or den <= 0
-        const double xn = x - dx;
+        const jkr::HalleyStep<double> hs = jkr::halley_step(x, cr, rd);
         // The lane's next state as arithmetic on 0/1 flags (exact; the compiler does not
-        // vectorise the same logic written as nested selects): iterating and the step valid
-        // (df > 0, den > 0): converged or not; iterating and not valid: closed form; otherwise
-        // unchanged.
+        // vectorise the same logic written as nested selects): iterating and the step valid:
+        // converged or not; iterating and not valid: closed form; otherwise unchanged.
         const double s0 = b.state[l];
-        const double ok = (df > 0.0 ? 1.0 : 0.0) * (den > 0.0 ? 1.0 : 0.0);
+        const double ok = hs.valid ? 1.0 : 0.0;
         const double live = s0 == 0.0 ? 1.0 : 0.0;
-        const double conv = std::fabs(dx) <= jkr::k_halley_stop * xn ? 1.0 : 0.0;
-        b.root[l] = live * ok > 0.0 ? xn : x;
+        const double conv = hs.done ? 1.0 : 0.0;
+        b.root[l] = live * ok > 0.0 ? hs.x : x;
         const double now = ok * conv + (1.0 - ok) * 2.0;
         const double st = live * now + (1.0 - live) * s0;
         b.state[l] = st;
@@ -348,15 +335,15 @@ void evaluate_pair_block(PairBlock& b, double dt) {
     for (int l = 0; l < nl; ++l)
       if (b.active[l] > 0.0 && b.gamma[l] > 0.0 && (b.state[l] != 1.0 || b.root[l] == 0.0))
         b.root[l] = jkr::root_closed_form(b.jkr_c[l] * b.r_eff[l], b.r_eff[l] * b.overlap[l]);
-    // Lanes without cohesion take the Hertz radius; a block of cohesive pairs (the usual one)
-    // skips its square root.
+    // Lanes without cohesion take the Hertz radius (and c = 0: Hertz's force); a block of
+    // cohesive pairs (the usual one) skips its square root.
     bool any_hertz = false;
     for (int l = 0; l < nl; ++l) any_hertz |= !(b.gamma[l] > 0.0);
     if (any_hertz) {
 #pragma omp simd
       for (int l = 0; l < nl; ++l) {
         const double x = b.root[l];
-        const double a_hz = std::sqrt(b.r_eff[l] * b.overlap[l]);
+        const double a_hz = hertz::radius(b.r_eff[l], b.overlap[l]);
         b.radius[l] = b.gamma[l] > 0.0 ? x * x : a_hz;
       }
     } else {
@@ -365,50 +352,34 @@ void evaluate_pair_block(PairBlock& b, double dt) {
     }
 #pragma omp simd
     for (int l = 0; l < nl; ++l) {
-      const double e = b.e_star[l];
       // The stored root is a float, as in the scalar law; the force uses the double.
-      const double x = b.root[l];
-      const double a = b.radius[l];
-      // 4 E* a^3 / (3 R*) = 4/3 E* a (c x + delta) at the root (normal_part()); Hertz: c = 0.
-      const double d = b.overlap[l];
-      const double load = 4.0 / 3.0 * e * a * (b.jkr_c[l] * x + d);
-      // 4 sqrt(pi gamma E*) a^{3/2} = 2 c E* a x; a Hertz lane has c = 0, so no select is needed
-      // (one here keeps the compiler from vectorising the loop).
-      const double fn = load - 2.0 * b.jkr_c[l] * e * a * x;
-      b.fnorm[l] = fn;
-      // The friction load, the rolling load and the stiffnesses' radius (normal_part()).
-      const double fpo = b.fric_po[l];
-      const double pulled = fn + fpo * b.r_eff[l];
-      b.load[l] = fpo > 0.0 ? (pulled < 0.0 ? -pulled : pulled) : load;
-      const double dp = d > 0.0 ? d : 0.0, a_hz = std::sqrt(b.r_eff[l] * dp);
-      if constexpr (RM != RollingModel::none) {
-        const double m = b.roll_mode[l];
-        b.rload[l] = m > 1.5 ? 4.0 / 3.0 * e * a_hz * dp : m > 0.5 ? clamp0(fn) : load;
-      }
-      b.radius[l] = b.stiff_ov[l] > 0.0 ? a_hz : a;
+      const jkr::Normal<double> jn =
+          jkr::normal(b.e_star[l], b.jkr_c[l], b.root[l], b.radius[l], b.overlap[l], b.r_eff[l],
+                      b.fric_po[l], RM != RollingModel::none ? b.roll_mode[l] : 0.0, b.stiff_ov[l]);
+      b.fnorm[l] = jn.force;
+      b.load[l] = jn.load;
+      if constexpr (RM != RollingModel::none) b.rload[l] = jn.roll;
+      b.radius[l] = jn.radius;
     }
   } else {
 #pragma omp simd
     for (int l = 0; l < nl; ++l) {
       const double d = b.overlap[l], r = b.r_eff[l];
-      const double a = std::sqrt(r * d);
+      const double a = hertz::radius(r, d);
       b.radius[l] = a;
       if constexpr (NM == NormalModel::hysteretic_spring) {
-        const double k1 = 5.0 * r * b.yield[l];
-        const double k2 = k1 / (b.restitution[l] * b.restitution[l]);
-        const double dmax = d >= b.delta_max[l] ? d : b.delta_max[l];
+        double dmax = b.delta_max[l];
+        const double f = hysteretic::force(r, b.yield[l], b.restitution[l], d, dmax);
         b.delta_max[l] = dmax;
-        const double d0 = dmax * (1.0 - k1 / k2);
-        const double f = greater(0.0, lesser(k1 * d, k2 * (d - d0)));
         b.fnorm[l] = f;
         b.load[l] = f;
       } else {
-        const double hertz = 4.0 / 3.0 * b.e_star[l] * a * d;
-        double f = hertz;
+        const double hz = hertz::force(b.e_star[l], a, d);
+        double f = hz;
         if constexpr (NM == NormalModel::linear_cohesion)
-          f -= b.cohesion[l] * jkr::k_pi * b.load[l];  // load holds area_sq here
+          f -= linear_cohesion::attraction(b.cohesion[l], b.load[l]);  // load holds area_sq here
         b.fnorm[l] = f;
-        b.load[l] = hertz;
+        b.load[l] = hz;
       }
     }
   }
@@ -417,182 +388,106 @@ void evaluate_pair_block(PairBlock& b, double dt) {
   // the block's vectors (one pass in all waited on each chain in turn).
 #pragma omp simd
   for (int l = 0; l < nl; ++l) {
-    const double nx = b.nx[l], ny = b.ny[l], nz = b.nz[l];
-    const double li = b.lever_i[l], lj = b.lever_j[l];
-    const double wix = b.wi[0][l], wiy = b.wi[1][l], wiz = b.wi[2][l];
-    const double wjx = b.wj[0][l], wjy = b.wj[1][l], wjz = b.wj[2][l];
-    double vcx, vcy, vcz, vdx, vdy, vdz;
+    using V = lane::V3<double>;
+    const V n{b.nx[l], b.ny[l], b.nz[l]};
+    const double li = b.lever_i[l];
+    const V vi{b.vi[0][l], b.vi[1][l], b.vi[2][l]}, wi{b.wi[0][l], b.wi[1][l], b.wi[2][l]};
+    const V pvi{b.pvi[0][l], b.pvi[1][l], b.pvi[2][l]};
+    const V pwi{b.pwi[0][l], b.pwi[1][l], b.pwi[2][l]};
+    const V vj{b.vj[0][l], b.vj[1][l], b.vj[2][l]};
+    V vc, vd;
     if constexpr (Wall) {
-      // v_contact = (v_i - (w_i x n) l_i) - v_wall, and the same from the predicted velocities.
-      vcx = (b.vi[0][l] - (wiy * nz - wiz * ny) * li) - b.vj[0][l];
-      vcy = (b.vi[1][l] - (wiz * nx - wix * nz) * li) - b.vj[1][l];
-      vcz = (b.vi[2][l] - (wix * ny - wiy * nx) * li) - b.vj[2][l];
-      const double pwix = b.pwi[0][l], pwiy = b.pwi[1][l], pwiz = b.pwi[2][l];
-      vdx = (b.pvi[0][l] - (pwiy * nz - pwiz * ny) * li) - b.vj[0][l];
-      vdy = (b.pvi[1][l] - (pwiz * nx - pwix * nz) * li) - b.vj[1][l];
-      vdz = (b.pvi[2][l] - (pwix * ny - pwiy * nx) * li) - b.vj[2][l];
-      (void)lj, (void)wjx, (void)wjy, (void)wjz;
+      // The wall's surface velocity is in vj; the dashpots' velocity from i's predicted one.
+      vc = lane::wall_slip(vi, wi, li, n, vj);
+      vd = lane::wall_slip(pvi, pwi, li, n, vj);
     } else {
-      // v_contact = (v_i - (w_i x n) l_i) - (v_j + (w_j x n) l_j)
-      vcx = (b.vi[0][l] - (wiy * nz - wiz * ny) * li) - (b.vj[0][l] + (wjy * nz - wjz * ny) * lj);
-      vcy = (b.vi[1][l] - (wiz * nx - wix * nz) * li) - (b.vj[1][l] + (wjz * nx - wjx * nz) * lj);
-      vcz = (b.vi[2][l] - (wix * ny - wiy * nx) * li) - (b.vj[2][l] + (wjx * ny - wjy * nx) * lj);
+      const double lj = b.lever_j[l];
+      const V wj{b.wj[0][l], b.wj[1][l], b.wj[2][l]};
+      const V pvj{b.pvj[0][l], b.pvj[1][l], b.pvj[2][l]};
+      const V pwj{b.pwj[0][l], b.pwj[1][l], b.pwj[2][l]};
+      vc = lane::slip(vi, wi, li, vj, wj, lj, n);
       // The same from velocities predicted at the force's time (dashpots).
-      const double pvix = b.pvi[0][l], pviy = b.pvi[1][l], pviz = b.pvi[2][l];
-      const double pvjx = b.pvj[0][l], pvjy = b.pvj[1][l], pvjz = b.pvj[2][l];
-      const double pwix = b.pwi[0][l], pwiy = b.pwi[1][l], pwiz = b.pwi[2][l];
-      const double pwjx = b.pwj[0][l], pwjy = b.pwj[1][l], pwjz = b.pwj[2][l];
-      vdx = (pvix - (pwiy * nz - pwiz * ny) * li) - (pvjx + (pwjy * nz - pwjz * ny) * lj);
-      vdy = (pviy - (pwiz * nx - pwix * nz) * li) - (pvjy + (pwjz * nx - pwjx * nz) * lj);
-      vdz = (pviz - (pwix * ny - pwiy * nx) * li) - (pvjz + (pwjx * ny - pwjy * nx) * lj);
+      vd = lane::slip(pvi, pwi, li, pvj, pwj, lj, n);
     }
-    const double vc_n = vcx * nx + vcy * ny + vcz * nz;
-    const double vtx = vcx - nx * vc_n, vty = vcy - ny * vc_n, vtz = vcz - nz * vc_n;
-    const double vn_d = vdx * nx + vdy * ny + vdz * nz;
-    const double vtdx = vdx - nx * vn_d, vtdy = vdy - ny * vn_d, vtdz = vdz - nz * vn_d;
+    const V vt = lane::tangential(vc, n);
+    const double vn_d = lane::dot(vd, n);
+    const lane::V3<double> vtd = lane::tangential(vd, n);
 
-    const double a = b.radius[l];
     double fn = b.fnorm[l];
     // Rolling resistance sees the load (JKR: set with the normal part above).
     if constexpr (NM != NormalModel::jkr && RM != RollingModel::none) b.rload[l] = b.load[l];
-    const double root_sn_m = LawCoef::sqrt(2.0 * b.e_star[l] * a * b.m_eff[l]);
-    if constexpr (NM != NormalModel::hysteretic_spring) fn -= b.damp_n[l] * root_sn_m * vn_d;
+    const double root_sn_m = dashpot::root_sn_m<LawCoef>(b.e_star[l], b.radius[l], b.m_eff[l]);
+    if constexpr (NM != NormalModel::hysteretic_spring)
+      fn = dashpot::normal(fn, b.damp_n[l], root_sn_m, vn_d);
 
-    const double sx = b.shear[0][l], sy = b.shear[1][l], sz = b.shear[2][l];
-    const double s_n = sx * nx + sy * ny + sz * nz;
-    double xix = sx - nx * s_n, xiy = sy - ny * s_n, xiz = sz - nz * s_n;
-    const double xi2 = xix * xix + xiy * xiy + xiz * xiz;
-    const double s2 = sx * sx + sy * sy + sz * sz;
-    const double keep = std::sqrt(s2 / (xi2 > 0.0 ? xi2 : 1.0));
-    xix = xi2 > 0.0 ? xix * keep : xix;
-    xiy = xi2 > 0.0 ? xiy * keep : xiy;
-    xiz = xi2 > 0.0 ? xiz * keep : xiz;
-    b.xi[0][l] = xix + vtx * dt;
-    b.xi[1][l] = xiy + vty * dt;
-    b.xi[2][l] = xiz + vtz * dt;
-    b.vtd[0][l] = vtdx;
-    b.vtd[1][l] = vtdy;
-    b.vtd[2][l] = vtdz;
+    const lane::V3<double> xi = mindlin::displacement(
+        lane::V3<double>{b.shear[0][l], b.shear[1][l], b.shear[2][l]}, n, vt, dt);
+    b.xi[0][l] = xi.x;
+    b.xi[1][l] = xi.y;
+    b.xi[2][l] = xi.z;
+    b.vtd[0][l] = vtd.x;
+    b.vtd[1][l] = vtd.y;
+    b.vtd[2][l] = vtd.z;
     b.fnorm[l] = fn;
     b.rsm[l] = root_sn_m;
   }
 #pragma omp simd
   for (int l = 0; l < nl; ++l) {
-    const double nx = b.nx[l], ny = b.ny[l], nz = b.nz[l];
-    const double li = b.lever_i[l], lj = b.lever_j[l];
-    const double a = b.radius[l], load = b.load[l], fn = b.fnorm[l], root_sn_m = b.rsm[l];
-    const double xix = b.xi[0][l], xiy = b.xi[1][l], xiz = b.xi[2][l];
-    const double vtdx = b.vtd[0][l], vtdy = b.vtd[1][l], vtdz = b.vtd[2][l];
-    const double st = 8.0 * b.g_star[l] * a;
-    const double ct = b.damp_t_n[l] * root_sn_m;
-    double ftx = xix * -st - vtdx * ct, fty = xiy * -st - vtdy * ct, ftz = xiz * -st - vtdz * ct;
-    const double fcrit = b.mu_s[l] * load;
-    const double ft2 = ftx * ftx + fty * fty + ftz * ftz;
-    const bool slide = ft2 > fcrit * fcrit;
-    const double scale = LawCoef::quot(fcrit, LawCoef::sqrt(slide ? ft2 : 1.0));
-    ftx = slide ? ftx * scale : ftx;
-    fty = slide ? fty * scale : fty;
-    ftz = slide ? ftz * scale : ftz;
-    const double inv_st = LawCoef::quot(1.0, st > 0.0 ? st : 1.0);
-    const double rx = st > 0.0 ? -ftx * inv_st : 0.0, ry = st > 0.0 ? -fty * inv_st : 0.0,
-                 rz = st > 0.0 ? -ftz * inv_st : 0.0;
-    b.shear[0][l] = slide ? rx : xix;
-    b.shear[1][l] = slide ? ry : xiy;
-    b.shear[2][l] = slide ? rz : xiz;
-
-    b.force[0][l] = nx * fn + ftx;
-    b.force[1][l] = ny * fn + fty;
-    b.force[2][l] = nz * fn + ftz;
+    const lane::V3<double> n{b.nx[l], b.ny[l], b.nz[l]};
+    const double fn = b.fnorm[l];
+    const mindlin::Tangential<double> t = mindlin::force<LawCoef>(
+        lane::V3<double>{b.xi[0][l], b.xi[1][l], b.xi[2][l]},
+        lane::V3<double>{b.vtd[0][l], b.vtd[1][l], b.vtd[2][l]}, b.g_star[l], b.radius[l],
+        b.damp_t_n[l], b.rsm[l], b.mu_s[l], b.load[l]);
+    b.shear[0][l] = t.shear.x;
+    b.shear[1][l] = t.shear.y;
+    b.shear[2][l] = t.shear.z;
+    const lane::V3<double> f = n * fn + t.force;
+    b.force[0][l] = f.x;
+    b.force[1][l] = f.y;
+    b.force[2][l] = f.z;
     b.normal_force[l] = fn;
-    const double cx = ny * ftz - nz * fty, cy = nz * ftx - nx * ftz, cz = nx * fty - ny * ftx;
-    const double tix = cx * -li, tiy = cy * -li, tiz = cz * -li;
-    const double tjx = cx * -lj, tjy = cy * -lj, tjz = cz * -lj;
-
-    b.torque_i[0][l] = tix;
-    b.torque_i[1][l] = tiy;
-    b.torque_i[2][l] = tiz;
-    b.torque_j[0][l] = tjx;
-    b.torque_j[1][l] = tjy;
-    b.torque_j[2][l] = tjz;
+    const mindlin::Torques<double> tq = mindlin::torques(n, t.force, b.lever_i[l], b.lever_j[l]);
+    b.torque_i[0][l] = tq.i.x;
+    b.torque_i[1][l] = tq.i.y;
+    b.torque_i[2][l] = tq.i.z;
+    b.torque_j[0][l] = tq.j.x;
+    b.torque_j[1][l] = tq.j.y;
+    b.torque_j[2][l] = tq.j.z;
   }
   if constexpr (RM == RollingModel::constant_torque) {
     // The limits only, for i and (a particle) j; the kick applies them (physics/rolling.hpp).
 #pragma omp simd
     for (int l = 0; l < nl; ++l) {
-      const double tq = b.mu_r[l] * b.rload[l];
-      b.roll_i[l] = tq * b.lever_i[l];
-      b.roll_j[l] = b.in_j[l] > 0.0 ? tq * b.lever_j[l] : 0.0;
+      b.roll_i[l] = constant_torque::limit(b.mu_r[l], b.rload[l], b.lever_i[l]);
+      b.roll_j[l] =
+          b.in_j[l] > 0.0 ? constant_torque::limit(b.mu_r[l], b.rload[l], b.lever_j[l]) : 0.0;
     }
   } else if constexpr (RM != RollingModel::none) {
 #pragma omp simd
     for (int l = 0; l < nl; ++l) {
-      const double nx = b.nx[l], ny = b.ny[l], nz = b.nz[l];
-      const double li = b.lever_i[l], lj = b.lever_j[l];
-      const double a = b.radius[l], load = b.rload[l];
-      (void)nx, (void)ny, (void)nz, (void)a, (void)lj;
-      const double wix = b.wi[0][l], wiy = b.wi[1][l], wiz = b.wi[2][l];
-      const double wjx = b.wj[0][l], wjy = b.wj[1][l], wjz = b.wj[2][l];
-      double tix = b.torque_i[0][l], tiy = b.torque_i[1][l], tiz = b.torque_i[2][l];
-      double tjx = b.torque_j[0][l], tjy = b.torque_j[1][l], tjz = b.torque_j[2][l];
+      const lane::V3<double> n{b.nx[l], b.ny[l], b.nz[l]};
+      const lane::V3<double> wi{b.wi[0][l], b.wi[1][l], b.wi[2][l]};
+      const lane::V3<double> wj{b.wj[0][l], b.wj[1][l], b.wj[2][l]};
+      lane::V3<double> ti{b.torque_i[0][l], b.torque_i[1][l], b.torque_i[2][l]};
+      lane::V3<double> tj{b.torque_j[0][l], b.torque_j[1][l], b.torque_j[2][l]};
       if constexpr (RM == RollingModel::rvd) {
-        const double dwx = wix - wjx, dwy = wiy - wjy, dwz = wiz - wjz;
-        const double dw_n = dwx * nx + dwy * ny + dwz * nz;
-        const double wrx = dwx - nx * dw_n, wry = dwy - ny * dw_n, wrz = dwz - nz * dw_n;
-        const double wr_len = std::sqrt(wrx * wrx + wry * wry + wrz * wrz);
-        const double ii = b.in_i[l], ij = b.in_j[l];
-        const double inertia = ij > 0.0 ? ii * ij / (ii + (ij > 0.0 ? ij : 1.0)) : ii;
-        const double t = lesser(b.mu_r[l] * load * b.r_eff[l], inertia * wr_len / dt);
-        const double f = t / (wr_len > 0.0 ? wr_len : 1.0);
-        const bool on = wr_len > 0.0;
-        const double tx = wrx * f, ty = wry * f, tz = wrz * f;
-        tix = on ? tix - tx : tix;
-        tiy = on ? tiy - ty : tiy;
-        tiz = on ? tiz - tz : tiz;
-        tjx = on ? tjx + tx : tjx;
-        tjy = on ? tjy + ty : tjy;
-        tjz = on ? tjz + tz : tjz;
+        rvd::apply(wi, wj, n, b.mu_r[l], b.rload[l], b.r_eff[l], b.in_i[l], b.in_j[l], dt, ti, tj);
       } else if constexpr (RM == RollingModel::epsd) {
-        const double dwx = wix - wjx, dwy = wiy - wjy, dwz = wiz - wjz;
-        const double dw_n = dwx * nx + dwy * ny + dwz * nz;
-        const double wrx = dwx - nx * dw_n, wry = dwy - ny * dw_n, wrz = dwz - nz * dw_n;
-        const double sn = 2.0 * b.e_star[l] * a;
-        const double re = b.r_eff[l], mr = b.mu_r[l];
-        const double kr = 2.25 * sn * mr * mr * re * re;
-        const double ox = b.roll[0][l], oy = b.roll[1][l], oz = b.roll[2][l];
-        const double o_n = ox * nx + oy * ny + oz * nz;
-        const double kdt = kr * dt;
-        double mx = (ox - nx * o_n) - wrx * kdt, my = (oy - ny * o_n) - wry * kdt,
-               mz = (oz - nz * o_n) - wrz * kdt;
-        const double mmax = mr * load * re;
-        const double mlen = std::sqrt(mx * mx + my * my + mz * mz);
-        const bool yield = mlen > mmax;
-        const double ms = mmax / (yield ? mlen : 1.0);
-        const double me = b.m_eff[l];
-        const double ii = b.in_i[l] + me * li * li;
-        const double ij = b.in_j[l] > 0.0 ? b.in_j[l] + me * lj * lj : 0.0;
-        const double ir = ij > 0.0 ? ii * ij / (ii + ij) : ii;
-        const double cd = b.rolling_damping[l] * 2.0 * std::sqrt(ir * kr);
-        mx = yield ? mx * ms : mx;
-        my = yield ? my * ms : my;
-        mz = yield ? mz * ms : mz;
-        const double taux = yield ? mx : mx - wrx * cd, tauy = yield ? my : my - wry * cd,
-                     tauz = yield ? mz : mz - wrz * cd;
-        b.roll[0][l] = mx;
-        b.roll[1][l] = my;
-        b.roll[2][l] = mz;
-        tix += taux;
-        tiy += tauy;
-        tiz += tauz;
-        tjx -= taux;
-        tjy -= tauy;
-        tjz -= tauz;
+        lane::V3<double> m{b.roll[0][l], b.roll[1][l], b.roll[2][l]};
+        epsd::apply(wi, wj, n, b.e_star[l], b.radius[l], b.mu_r[l], b.rload[l], b.r_eff[l],
+                    b.rolling_damping[l], b.m_eff[l], b.lever_i[l], b.lever_j[l], b.in_i[l],
+                    b.in_j[l], dt, m, ti, tj);
+        b.roll[0][l] = m.x;
+        b.roll[1][l] = m.y;
+        b.roll[2][l] = m.z;
       }
-      b.torque_i[0][l] = tix;
-      b.torque_i[1][l] = tiy;
-      b.torque_i[2][l] = tiz;
-      b.torque_j[0][l] = tjx;
-      b.torque_j[1][l] = tjy;
-      b.torque_j[2][l] = tjz;
+      b.torque_i[0][l] = ti.x;
+      b.torque_i[1][l] = ti.y;
+      b.torque_i[2][l] = ti.z;
+      b.torque_j[0][l] = tj.x;
+      b.torque_j[1][l] = tj.y;
+      b.torque_j[2][l] = tj.z;
     }
   }
 }
@@ -1115,7 +1010,7 @@ class WallBlocks {
       // The candidate's memory flag, not its history (a cache line each, most of them not
       // touching): the history is read when the candidate goes into a block or is cleared.
       const bool memory = held_[k] == Held::yes;
-      const bool holds = NM == NormalModel::jkr && memory;  // JKR: held below contact
+      const bool holds = k_holds_apart<NM> && memory;  // JKR: held below contact
       // Cleared when the candidate is apart (a history without flags is zero already).
       auto clear = [&] {
         if (memory) clear_memory(wl, k);

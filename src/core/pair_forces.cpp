@@ -49,7 +49,7 @@ PairCase classify(const Model& m, const Particles& p, bool per, std::uint32_t i,
   const double reach = p.radius[i] + p.radius[j];
   dist = std::sqrt(d2);
   overlap = reach - dist;
-  if ((overlap < 0.0 && !(NM == NormalModel::jkr && h.active())) ||
+  if ((overlap < 0.0 && !(k_holds_apart<NM> && h.active())) ||
       ((p.flags[i] | p.flags[j]) & k_removed))
     return PairCase::cleared;
   if constexpr (NM == NormalModel::jkr) {
@@ -57,13 +57,14 @@ PairCase classify(const Model& m, const Particles& p, bool per, std::uint32_t i,
     const PairParams& pp = m.pair(p.material[i], p.material[j]);
     if (!(h.flags & ContactHistory::k_touching)) {
       h.flags |= ContactHistory::k_touching;
-      h.delta_max = pp.gamma > 0.0
-                        ? jkr::hold_overlap(p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]),
-                                            pp.e_star, pp.gamma,
-                                            pp.reach_i * p.radius[i] + pp.reach_j * p.radius[j])
-                        : 0.0;
+      h.delta_max =
+          pp.gamma > 0.0
+              ? jkr::hold_overlap(p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]),
+                                  pp.e_star, pp.gamma,
+                                  jkr::reach(pp.reach_i, p.radius[i], pp.reach_j, p.radius[j]))
+              : 0.0;
     }
-    if (pp.gamma > 0.0 ? overlap < h.delta_max : overlap <= 0.0) return PairCase::cleared;
+    if (jkr::holds(pp.gamma, overlap, h.delta_max) == 0.0) return PairCase::cleared;
   } else {
     if (overlap <= 0.0) return PairCase::cleared;
     h.flags |= ContactHistory::k_touching;
@@ -139,11 +140,8 @@ void pair_forces_scalar(const Model& m, State& s, std::vector<ContactResult>* ou
         const double inv_dist = 1.0 / dist;
         g.n = d * inv_dist;
         g.overlap = overlap;
-        if constexpr (NM == NormalModel::linear_cohesion) {
-          // Overlap lens: distance of its plane from i's centre, then its radius squared.
-          const double xl = (d2 + ri * ri - rj * rj) * (0.5 * inv_dist);
-          g.area_sq = clamp0(ri * ri - xl * xl);
-        }
+        if constexpr (NM == NormalModel::linear_cohesion)
+          g.area_sq = linear_cohesion::lens_sq(d2, inv_dist, ri, rj);
         g.lever_i = clamp0(ri - 0.5 * overlap);
         g.lever_j = clamp0(rj - 0.5 * overlap);
         g.r_eff = ri * rj / (ri + rj);
@@ -156,10 +154,13 @@ void pair_forces_scalar(const Model& m, State& s, std::vector<ContactResult>* ou
         g.inertia_j = p.inertia[j];
         g.omega_i = p.omega[i];
         g.omega_j = p.omega[j];
-        g.v_contact = (p.vel[i] - cross(p.omega[i], g.n) * g.lever_i) -
-                      (p.vel[j] + cross(p.omega[j], g.n) * g.lever_j);
-        g.v_damp = (p.vel_pred[i] - cross(p.omega_pred[i], g.n) * g.lever_i) -
-                   (p.vel_pred[j] + cross(p.omega_pred[j], g.n) * g.lever_j);
+        const lane::V3<double> nrm = lane::of(g.n);
+        g.v_contact =
+            lane::vec3(lane::slip(lane::of(p.vel[i]), lane::of(p.omega[i]), g.lever_i,
+                                  lane::of(p.vel[j]), lane::of(p.omega[j]), g.lever_j, nrm));
+        g.v_damp = lane::vec3(lane::slip(lane::of(p.vel_pred[i]), lane::of(p.omega_pred[i]),
+                                         g.lever_i, lane::of(p.vel_pred[j]),
+                                         lane::of(p.omega_pred[j]), g.lever_j, nrm));
         Vec3 none;
         Vec3& roll = RM == RollingModel::epsd ? pl.roll[k] : none;
         const ContactResult r =

@@ -92,7 +92,7 @@ void wall_forces_impl(const Model& m, State& s, bool meshes_only) {
       auto apply = [&](const WallHit& hit, const WallCommon& common, std::uint32_t kc) {
         ContactHistory& h = wl.history[kc];
         const double overlap = ri - hit.dist;
-        if (overlap < 0.0 && !(NM == NormalModel::jkr && h.active())) {
+        if (overlap < 0.0 && !(k_holds_apart<NM> && h.active())) {
           if (h.flags != 0) clear_memory(wl, kc);  // (a history without flags is zero already)
           wl.held[kc] = Held::no;
           if (record) record[kc] = Vec3{};
@@ -101,15 +101,18 @@ void wall_forces_impl(const Model& m, State& s, bool meshes_only) {
         ContactGeometry g;
         g.n = hit.n;
         g.overlap = overlap;
-        g.area_sq = clamp0(ri * ri - hit.dist * hit.dist);
+        g.area_sq = linear_cohesion::wall_lens_sq(ri, hit.dist);
         g.lever_i = clamp0(hit.dist);
         g.r_eff = ri;
         g.m_eff = p.mass[i];
         g.inertia_i = p.inertia[i];
         g.omega_i = p.omega[i];
         g.omega_j = hit.omega;
-        g.v_contact = p.vel[i] - cross(p.omega[i], g.n) * g.lever_i - hit.velocity;
-        g.v_damp = v_pred - cross(w_pred, g.n) * g.lever_i - hit.velocity;
+        const lane::V3<double> nw = lane::of(g.n), v_wall = lane::of(hit.velocity);
+        g.v_contact = lane::vec3(
+            lane::wall_slip(lane::of(p.vel[i]), lane::of(p.omega[i]), g.lever_i, nw, v_wall));
+        g.v_damp =
+            lane::vec3(lane::wall_slip(lane::of(v_pred), lane::of(w_pred), g.lever_i, nw, v_wall));
         PairParams pp = m.pair(p.material[i], common.material);
         if (common.frictionless) pp.mu_s = pp.mu_r = 0.0;
         Vec3 none;

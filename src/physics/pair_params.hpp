@@ -9,6 +9,11 @@ namespace pdem {
 
 // Normal contact law of the whole case; strings become this enum at the case-file boundary.
 enum class NormalModel : std::uint8_t { hertz_mindlin, jkr, hysteretic_spring, linear_cohesion };
+// Whether a normal model keeps a contact that has formed after the bodies part: JKR holds an
+// attached pair down to its break overlap (physics/jkr.hpp, holds()). The pair and wall lists then
+// keep such pairs (max_attached_gap()), and the narrow phases pass them to the law.
+template <NormalModel NM>
+inline constexpr bool k_holds_apart = NM == NormalModel::jkr;
 // Rolling resistance law of the whole case.
 enum class RollingModel : std::uint8_t { none, constant_torque, rvd, epsd };
 

@@ -1,12 +1,27 @@
 // SPDX-License-Identifier: Apache-2.0
-// The constant-torque rolling resistance of one body, integrated implicitly in its direction.
+// EDEM's standard rolling friction, constant torque (Sakaguchi et al. 1993): per contact the
+// limit mu_r F_n R_i, applied by each body against its own spin, integrated implicitly.
+//   parameters: mu_r (PairParams::mu_r); the load F_n is the normal part's `roll`
+//   contact memory: none (the torque's size only is handed on: ContactResult::roll_i, roll_j)
+//   acts: while the normal part does
 #pragma once
 
 #include <cmath>
 
 #include "core/vec3.hpp"
+#include "physics/lane.hpp"
 
 namespace pdem {
+
+namespace constant_torque {
+
+// A contact's limit on one body, mu_r F_n lever (0 for a rigid partner, inertia 0).
+template <class T>
+PDEM_HD inline T limit(T mu_r, T load, T lever) {
+  return mu_r * load * lever;
+}
+
+}  // namespace constant_torque
 
 // EDEM's standard rolling friction gives each body a torque -mu_r F_n R w/|w| per contact
 // (Sakaguchi et al. 1993). At w = 0 the law is set-valued: any torque up to mu_r F_n R holds the
