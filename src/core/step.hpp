@@ -15,7 +15,8 @@ void initialize(const Model& model, State& state);
 // gather, second half-kick. With defer_kick the gather and the second half-kick wait for the next
 // step's first pass, which does them with the same force and the same bits (one pass over the
 // particles fewer): until then (State::kick_pending) velocities lack half a kick and forces the
-// pairs' shares across chunks, so call step() again or finish_step() before reading them.
+// pairs' shares across chunks, so call step() again or finish_step() before reading them. The
+// runner (io/runner.cpp) defers only a step after which no output reads the state.
 void step(const Model& model, State& state, bool defer_kick = false);
 
 // The deferred gather and second half-kick of the last step(), if any: the state as step()

@@ -12,6 +12,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <stdexcept>
 
 #include "core/guards.hpp"
 #include "core/step.hpp"
@@ -54,11 +55,21 @@ void run_steps(const Case& c, const RunOptions& opt, State& s, RunCounters& rc, 
                   : std::make_unique<ParticleCsv>(path);
   }
   const std::int64_t nsteps = static_cast<std::int64_t>(std::ceil(m.duration / m.dt - 1e-9));
+  // Each output is due at the first step whose time t passes its next time less half a step.
+  // The loop asks before each step whether one will be due after it (observed()), and then lets
+  // that step finish its own work (no deferred half-kick): every output reads a finished state.
+  const double half = 0.5 * m.dt;
+  auto finished = [&] {
+    if (s.kick_pending || s.pairs_pending)
+      throw std::logic_error("an output read a step that deferred its second half-kick");
+  };
+  auto csv_due = [&](double t) {
+    return csv && t + half >= static_cast<double>(rc.particles_out) * m.output.particles_interval;
+  };
   auto maybe_output = [&] {
     if (!csv) return;
-    const double next = static_cast<double>(rc.particles_out) * m.output.particles_interval;
-    if (s.time + 0.5 * m.dt >= next) {
-      finish_step(m, s);
+    if (csv_due(s.time)) {
+      finished();
       csv->write(s);
       rc.particles_out =
           static_cast<std::int64_t>(std::floor(s.time / m.output.particles_interval + 0.5)) + 1;
@@ -71,9 +82,10 @@ void run_steps(const Case& c, const RunOptions& opt, State& s, RunCounters& rc, 
     if (c.screen.present) vtk->set_size_categories({c.screen.fines_below, c.screen.coarse_above});
     if (resumed) vtk->restore(rc.vtk_particles, rc.vtk_walls);
   }
+  auto vtk_due = [&](double t) { return vtk && t + half >= rc.next_vtk; };
   auto maybe_vtk = [&] {
-    if (!vtk || s.time + 0.5 * m.dt < rc.next_vtk) return;
-    finish_step(m, s);
+    if (!vtk_due(s.time)) return;
+    finished();
     rc.next_vtk += m.output.vtk_interval;
     // The particle series starts with the first frame that holds a particle (a fed screen is
     // empty at t = 0, and ParaView opens a series at its first frame); the walls start at once.
@@ -102,11 +114,14 @@ void run_steps(const Case& c, const RunOptions& opt, State& s, RunCounters& rc, 
   // The force on every mesh (mesh_reactions()), one row per mesh and output time.
   if (!resumed) rc.mesh_rows = "time_s,mesh,fx_N,fy_N,fz_N,contacts\n";
   // A row when one is due; the file (rewritten whole) when `write` asks for it.
+  auto mesh_due = [&](double t) {
+    return !m.output.mesh_forces_csv.empty() &&
+           t + half >= static_cast<double>(rc.mesh_out) * m.output.mesh_forces_interval;
+  };
   auto maybe_mesh_forces = [&](bool write) {
     if (m.output.mesh_forces_csv.empty()) return;
-    const double next = static_cast<double>(rc.mesh_out) * m.output.mesh_forces_interval;
-    if (s.time + 0.5 * m.dt >= next) {
-      finish_step(m, s);
+    if (mesh_due(s.time)) {
+      finished();
       const std::vector<MeshReaction> rs = mesh_reactions(m, s);
       for (std::size_t k = 0; k < rs.size(); ++k)
         rc.mesh_rows += fmt::format("{:.9g},{},{:.9g},{:.9g},{:.9g},{}\n", s.time, m.meshes[k].name,
@@ -143,7 +158,7 @@ void run_steps(const Case& c, const RunOptions& opt, State& s, RunCounters& rc, 
   // only run.json, to name it.
   std::int64_t tables_step = -1;
   auto write_tables = [&](const char* status) {
-    finish_step(m, s);
+    finished();
     if (tables_step != s.step) {
       tables_step = s.step;
       if (!m.factories.empty()) write_file_atomic(out / "classes.csv", classes_csv(m, s));
@@ -199,7 +214,7 @@ void run_steps(const Case& c, const RunOptions& opt, State& s, RunCounters& rc, 
   // changes no bit of what follows), with run.json rewritten to name it.
   auto checkpoint = [&](const char* status) {
     if (m.output.keep_checkpoints <= 0) return;
-    finish_step(m, s);
+    finished();
     r.wall_seconds = wall();
     rc.steps = r.steps;
     rc.particle_steps = r.particle_steps;
@@ -263,26 +278,37 @@ void run_steps(const Case& c, const RunOptions& opt, State& s, RunCounters& rc, 
   auto last_report = t0;
   std::int64_t last_steps = r.steps;
   double rate_ema = 0.0;  // steps per wall second, recent
+  // (not on the step before the last: the end writes one)
+  auto checkpoint_due = [&](double t, std::int64_t k) {
+    return m.output.checkpoint_interval > 0.0 && t + half >= rc.next_checkpoint && k + 1 < nsteps;
+  };
+  // Whether anything reads the state after the step that ends at step k, time t: an output due,
+  // a finished bin (tables), a checkpoint or the end.
+  auto observed = [&](double t, std::int64_t k) {
+    return k >= nsteps || csv_due(t) || vtk_due(t) || mesh_due(t) || t + half >= rc.next_streams ||
+           checkpoint_due(t, k);
+  };
   while (s.step < nsteps && !g_stop) {
-    // The second half-kick joins the next step's first pass; every output finishes it first.
-    step(m, s, /*defer_kick=*/true);
+    // A step nothing reads leaves its second half-kick to the next step's first pass (the same
+    // bits, one pass over the particles fewer); one that an output reads finishes its work. The
+    // time after it is computed as step() does.
+    const std::int64_t k = s.step + 1;
+    step(m, s, /*defer_kick=*/!observed(static_cast<double>(k) * m.dt, k));
     r.steps += 1;
     r.particle_steps += static_cast<double>(particles_in_domain(s));
     maybe_output();
     maybe_vtk();
     maybe_mesh_forces(false);
     if ((r.steps & 31) == 0) guard();
-    if (s.time + 0.5 * m.dt >= rc.next_streams) {  // a finished time bin: tables on disk
+    if (s.time + half >= rc.next_streams) {  // a finished time bin: tables on disk
       r.wall_seconds = wall();
       write_tables("running");
       maybe_mesh_forces(true);
       perf_row();
       rc.next_streams += m.output.streams_interval;
     }
-    // (not on the step before the last: the end writes one)
-    if (m.output.checkpoint_interval > 0.0 && s.time + 0.5 * m.dt >= rc.next_checkpoint &&
-        s.step + 1 < nsteps) {
-      while (rc.next_checkpoint <= s.time + 0.5 * m.dt)
+    if (checkpoint_due(s.time, s.step)) {
+      while (rc.next_checkpoint <= s.time + half)
         rc.next_checkpoint += m.output.checkpoint_interval;
       checkpoint("running");
     }
@@ -305,7 +331,7 @@ void run_steps(const Case& c, const RunOptions& opt, State& s, RunCounters& rc, 
       }
     }
   }
-  finish_step(m, s);
+  finish_step(m, s);  // a run stopped by a signal: its last step may have deferred its kick
   if (!opt.quiet && tty && last_report != t0) fmt::print(stderr, "\n");
   r.wall_seconds = wall();
   r.interrupted = g_stop != 0;
