@@ -4,24 +4,25 @@
 #include <algorithm>
 #include <cmath>
 
+#include "physics/damping.hpp"
 #include "physics/jkr.hpp"
+#include "physics/normal_hertz.hpp"
+#include "physics/normal_hysteretic.hpp"
+#include "physics/tangential_mindlin.hpp"
 
 namespace pdem {
 
+// Each sub-model's header says how it mixes a pair (Hertz theory, Johnson 1985, Contact
+// Mechanics, and EDEM's Hertz-Mindlin (no slip)).
 void mix_pair(const Material& a, const Material& b, PairParams& p) {
-  // Hertz theory (Johnson 1985, Contact Mechanics) and EDEM's Hertz-Mindlin (no slip):
-  // 1/E* = (1-v1^2)/E1 + (1-v2^2)/E2, 1/G* = 2(2-v1)(1+v1)/E1 + 2(2-v2)(1+v2)/E2.
-  p.e_star = 1.0 / ((1.0 - a.poisson * a.poisson) / a.youngs_modulus +
-                    (1.0 - b.poisson * b.poisson) / b.youngs_modulus);
-  p.g_star = 1.0 / (2.0 * (2.0 - a.poisson) * (1.0 + a.poisson) / a.youngs_modulus +
-                    2.0 * (2.0 - b.poisson) * (1.0 + b.poisson) / b.youngs_modulus);
-  const double le = std::log(std::max(p.restitution, 1e-12));
-  p.beta = p.restitution >= 1.0 ? 0.0 : le / std::sqrt(le * le + jkr::k_pi * jkr::k_pi);
-  p.yield_strength = std::min(a.yield_strength, b.yield_strength);
-  p.jkr_c = p.gamma > 0.0 ? std::sqrt(4.0 * jkr::k_pi * p.gamma / p.e_star) : 0.0;
-  p.damp_n = -k_two_sqrt_5_6 * p.beta;
-  // S_t / S_n = 8 G* a / (2 E* a) = 4 G* / E*, so sqrt(S_t m*) = sqrt(S_n m*) sqrt(4 G* / E*).
-  p.damp_t_n = p.damp_n * std::sqrt(4.0 * p.g_star / p.e_star) * p.tangential_damping;
+  p.e_star = hertz::effective_modulus(a.youngs_modulus, a.poisson, b.youngs_modulus, b.poisson);
+  p.g_star =
+      mindlin::effective_shear_modulus(a.youngs_modulus, a.poisson, b.youngs_modulus, b.poisson);
+  p.beta = dashpot::beta(p.restitution);
+  p.yield_strength = hysteretic::pair_yield(a.yield_strength, b.yield_strength);
+  p.jkr_c = jkr::overlap_law_c(p.gamma, p.e_star);
+  p.damp_n = dashpot::normal_coefficient(p.beta);
+  p.damp_t_n = dashpot::tangential_coefficient(p.damp_n, p.g_star, p.e_star, p.tangential_damping);
 }
 
 double rayleigh_time(const Material& m, double radius) {

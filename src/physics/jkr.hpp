@@ -51,6 +51,11 @@ PDEM_HD inline double hold_overlap(double r, double e, double g, double reach) {
   return dc > -reach ? dc : -reach;
 }
 
+// c = sqrt(4 pi gamma / E*) of the overlap law x^4 - c R* x - R* delta = 0 (0 without cohesion).
+inline double overlap_law_c(double gamma, double e_star) {
+  return gamma > 0.0 ? std::sqrt(4.0 * k_pi * gamma / e_star) : 0.0;
+}
+
 // How far past touch the contact spheres reach, m: r_i and r_j the radii, reach_i and reach_j the
 // fractions PairParams holds (a wall contributes nothing: call with r_j = 0).
 template <class T>

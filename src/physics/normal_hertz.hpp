@@ -2,7 +2,7 @@
 // Hertz's normal contact (Hertz 1882; Johnson 1985, Contact Mechanics, ch. 4), the normal part of
 // EDEM's Hertz-Mindlin (no slip): F = 4/3 E* sqrt(R*) delta^{3/2} = 4/3 E* a delta, a = sqrt(R*
 // delta).
-//   parameters: E* (PairParams::e_star; 1/E* = (1 - v1^2)/E1 + (1 - v2^2)/E2, mix_pair())
+//   parameters: E* (PairParams::e_star, effective_modulus())
 //   contact memory: none
 //   acts: only while the bodies overlap (delta > 0)
 // The contact radius a also sets the stiffnesses of the dashpots and of Mindlin's tangential
@@ -14,6 +14,11 @@
 #include "physics/lane.hpp"
 
 namespace pdem::hertz {
+
+// The pair's effective modulus: 1/E* = (1 - v1^2)/E1 + (1 - v2^2)/E2.
+inline double effective_modulus(double e1, double v1, double e2, double v2) {
+  return 1.0 / ((1.0 - v1 * v1) / e1 + (1.0 - v2 * v2) / e2);
+}
 
 // The contact radius a = sqrt(R* delta).
 template <class T>

@@ -12,6 +12,11 @@
 
 namespace pdem::hysteretic {
 
+// The pair's yield strength: the weaker material's.
+inline double pair_yield(double y1, double y2) {
+  return y1 < y2 ? y1 : y2;
+}
+
 // The normal force at overlap d, raising the contact's delta_max to d where d passes it.
 template <class T>
 PDEM_HD inline T force(T r_eff, T yield, T restitution, T d, T& delta_max) {

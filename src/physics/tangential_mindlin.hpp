@@ -2,7 +2,7 @@
 // Mindlin's no-slip tangential spring with a Coulomb limit, as EDEM's Hertz-Mindlin (Mindlin 1949;
 // Mindlin & Deresiewicz 1953): S_t = 8 G* a, the dashpot of physics/damping.hpp, the limit
 // mu_s times the normal load.
-//   parameters: G* (g_star; 1/G* = (2 - v1)/G1 + (2 - v2)/G2), mu_s, damp_t_n
+//   parameters: G* (g_star, effective_shear_modulus()), mu_s, damp_t_n (damping.hpp)
 //   contact memory: the spring's displacement xi (ContactHistory::shear)
 //   acts: while the normal part does
 // Functions on one lane (physics/lane.hpp).
@@ -13,6 +13,12 @@
 #include "physics/lane.hpp"
 
 namespace pdem::mindlin {
+
+// The pair's effective shear modulus, G = E / (2 (1 + v)) for each:
+// 1/G* = 2 (2 - v1)(1 + v1)/E1 + 2 (2 - v2)(1 + v2)/E2.
+inline double effective_shear_modulus(double e1, double v1, double e2, double v2) {
+  return 1.0 / (2.0 * (2.0 - v1) * (1.0 + v1) / e1 + 2.0 * (2.0 - v2) * (1.0 + v2) / e2);
+}
 
 // The spring's displacement carried into the current tangent plane with its length kept (the
 // contact's frame turns with the bodies), plus this step's tangential slip vt dt.
