@@ -351,45 +351,17 @@ double jkr_dashpot_step(const Model& m, const std::vector<double>& rmin_of,
   return dt;
 }
 
-}  // namespace
-
-double physical_memory_bytes() {
-  const long pages = sysconf(_SC_PHYS_PAGES), size = sysconf(_SC_PAGE_SIZE);
-  return pages > 0 && size > 0 ? static_cast<double>(pages) * static_cast<double>(size) : 0.0;
-}
-
-MemoryEstimate memory_estimate(const Case& c) {
-  const Model& m = c.model;
-  double n = static_cast<double>(c.particles.size());
-  double vmin = 1e300;  // smallest particle volume, for the packing bound
-  for (const ParticleInit& p : c.particles)
-    vmin = std::min(vmin, 4.0 / 3.0 * std::numbers::pi * p.radius * p.radius * p.radius);
-  for (const Factory& f : m.factories) {
-    double per_volume = 0.0;
-    for (const SizeClass& k : f.classes) {
-      const double v = std::numbers::pi / 6.0 * k.diameter * k.diameter * k.diameter;
-      per_volume += k.mass_fraction / v;
-      vmin = std::min(vmin, v);
-    }
-    const double t = std::max(0.0, std::min(f.stop, m.duration) - f.start);
-    n += f.mass_rate * t / m.materials[f.material].density * per_volume;
-  }
-  const Vec3 box = m.domain_max - m.domain_min;
-  if (vmin < 1e300) n = std::min(n, 0.64 * box.x * box.y * box.z / vmin);
-  return {n, n * k_bytes_per_particle, n * k_checkpoint_bytes_per_particle};
-}
-
-Case load_case(const std::string& path, const std::vector<std::string>& overrides) {
+// The case's document: the material set merged in, the [set] entries and the --set overrides
+// applied. `screen`: whether it has a [screen] (before the overrides); `hash`: of every byte that
+// went into it.
+toml::table read_document(const std::string& path, const std::vector<std::string>& overrides,
+                          bool& screen, std::string& hash) {
   std::string hashed;
   std::vector<std::filesystem::path> chain;
   toml::table doc = load_document(path, hashed, chain);
 
-  Case c;
-  Model& m = c.model;
-  m.source = path;
-  m.name = std::filesystem::path(path).stem().string();
   // A screen case may take its materials and interactions from a material set file.
-  const bool screen = doc.contains("screen");
+  screen = doc.contains("screen");
   if (screen && !doc.contains("material")) {
     const toml::table* st = doc["screen"].as_table();
     if (!st) throw CaseError(path, 0, "screen", "must be a table");
@@ -437,26 +409,37 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
     if (!(materials_overridden && o.rfind("materials=", 0) == 0)) apply_override(doc, o);
     hashed += "\n--set " + o;
   }
-  c.hash = fnv1a_hex(hashed);
-  TomlReader root(doc, "", path);
+  hash = fnv1a_hex(hashed);
+  return doc;
+}
 
+// What [simulation] gives the compile step (compile_model()).
+struct SimulationKeys {
+  bool allow_large_dt = false;
+  double dt_explicit = 0.0;  // 0: "auto"
+  double skin_given = 0.0, skin_steps = 30.0, skin_cap_given = 0.0;
+  bool skin_check_local = true;
+  int dt_line = 0, duration_line = 0;  // for messages
+};
+
+// [simulation] into `m`: duration, gravity, seed, the guards.
+SimulationKeys read_simulation(TomlReader& root, const std::string& path, bool screen, Model& m) {
+  SimulationKeys k;
   // [simulation]
-  static const toml::table empty;
   const toml::table* sim_t = root.table("simulation");
   if (!sim_t) root.missing_table("simulation", "add [simulation] with duration and dt");
   TomlReader sim(*sim_t, "simulation", path);
   m.duration = sim.positive("duration");
   m.gravity = sim.vec3("gravity", Vec3{0.0, 0.0, -9.81});
   m.seed = sim.integer("seed", 0);
-  const bool allow_large_dt = sim.boolean("allow_large_dt", false);
+  k.allow_large_dt = sim.boolean("allow_large_dt", false);
   const toml::node* dt_node = sim.node("dt");
-  double dt_explicit = 0.0;
   if (dt_node && !(dt_node->is_string() && *dt_node->value<std::string>() == "auto")) {
-    dt_explicit = sim.positive("dt");
+    k.dt_explicit = sim.positive("dt");
   }
-  const double skin_given = sim.positive("skin", 0.0, true);
-  const double skin_steps = sim.positive("skin_steps", 30.0, true);
-  const double skin_cap_given = sim.positive("skin_cap", 0.0, true);
+  k.skin_given = sim.positive("skin", 0.0, true);
+  k.skin_steps = sim.positive("skin_steps", 30.0, true);
+  k.skin_cap_given = sim.positive("skin_cap", 0.0, true);
   const std::string skin_check = sim.string("skin_check", "local");
   if (skin_check != "local" && skin_check != "global")
     sim.fail("skin_check", "unknown skin check \"" + skin_check + "\"",
@@ -481,8 +464,16 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
   if (m.guard_crush_limit > 1.0)
     sim.fail("guard_crush_limit", "is a share of the particles inserted, at most 1",
              "0.001 (one in a thousand) is the default");
+  k.skin_check_local = skin_check == "local";
+  k.dt_line = sim.line_of("dt");
+  k.duration_line = sim.line_of("duration");
   sim.finish();
+  return k;
+}
 
+// [domain] into `m` (a screen case gets the screen builder's); returns the line of `periodic`.
+int read_domain(const toml::table& doc, TomlReader& root, const std::string& path, bool screen,
+                Model& m) {
   // [domain] (a screen builds its own)
   if (screen && doc.contains("domain"))
     root.fail("domain", "a case with [screen] gets its domain from the screen builder",
@@ -506,8 +497,14 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
   for (int a = 0; a < 3; ++a)
     if (!(m.domain_max[a] > m.domain_min[a]))
       dom.fail("max", "every component of max must exceed the one of min");
+  const int periodic_line = dom.line_of("periodic");
   dom.finish();
+  return periodic_line;
+}
 
+// [[material]] into `m` (and its pair table sized); returns the index of each name.
+std::map<std::string, std::uint16_t> read_materials(TomlReader& root, const std::string& path,
+                                                    Model& m) {
   // [[material]]
   std::map<std::string, std::uint16_t> mat_index;
   for_each_entry(root, "material", path, [&](TomlReader& r, std::size_t) {
@@ -540,38 +537,45 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
   const std::size_t nm = m.materials.size();
   m.pairs.assign(nm * nm, PairParams{});
   m.pair_defined.assign(nm * nm, 0);
+  return mat_index;
+}
 
-  auto material_ref = [&](TomlReader& r, const std::string& key) -> std::uint16_t {
-    const std::string name = r.string(key);
-    auto it = mat_index.find(name);
-    if (it == mat_index.end()) {
-      std::string known;
-      for (const auto& [n, i] : mat_index) known += (known.empty() ? "" : ", ") + n;
-      r.fail(key, "unknown material \"" + name + "\"", "defined materials: " + known);
-    }
-    return it->second;
-  };
+// [contact]'s choices for every pair.
+struct ContactKeys {
+  std::string jkr_roll, jkr_fric, jkr_stiff;
+};
 
+// [contact]: the models into `m`, the JKR loads' choices returned.
+ContactKeys read_contact(TomlReader& root, const std::string& path, Model& m) {
+  ContactKeys k;
   // [contact]
   const toml::table* con_t = root.table("contact");
+  static const toml::table empty;
   TomlReader con(con_t ? *con_t : empty, "contact", path);
   m.normal = parse_normal(con);
   m.rolling = parse_rolling(con);
-  const std::string jkr_roll = con.string("jkr_rolling_load", "hertz");
-  if (jkr_roll != "repulsive" && jkr_roll != "net" && jkr_roll != "hertz")
+  k.jkr_roll = con.string("jkr_rolling_load", "hertz");
+  if (k.jkr_roll != "repulsive" && k.jkr_roll != "net" && k.jkr_roll != "hertz")
     con.fail("jkr_rolling_load", "must be \"repulsive\", \"net\" or \"hertz\"",
              "repulsive: the JKR repulsive part, as sliding friction; net: elastic + adhesive; "
              "hertz: the Hertz force of the overlap");
-  const std::string jkr_fric = con.string("jkr_friction_load", "repulsive");
-  if (jkr_fric != "repulsive" && jkr_fric != "pulloff")
+  k.jkr_fric = con.string("jkr_friction_load", "repulsive");
+  if (k.jkr_fric != "repulsive" && k.jkr_fric != "pulloff")
     con.fail("jkr_friction_load", "must be \"repulsive\" or \"pulloff\"",
              "repulsive: the JKR repulsive part (EDEM); pulloff: |F + 2 F_pulloff| (Thornton)");
-  const std::string jkr_stiff = con.string("jkr_stiffness", "overlap");
-  if (jkr_stiff != "contact_radius" && jkr_stiff != "overlap")
+  k.jkr_stiff = con.string("jkr_stiffness", "overlap");
+  if (k.jkr_stiff != "contact_radius" && k.jkr_stiff != "overlap")
     con.fail("jkr_stiffness", "must be \"contact_radius\" or \"overlap\"",
              "contact_radius: S = 2E*a with the JKR radius a; overlap: a = sqrt(R* delta)");
   con.finish();
+  return k;
+}
 
+// [[interaction]]: each pair's parameters, mixed into the pair table (both orders).
+void read_interactions(TomlReader& root, const std::string& path,
+                       const std::map<std::string, std::uint16_t>& mat_index, const ContactKeys& k,
+                       Model& m) {
+  const std::size_t nm = m.materials.size();
   // [[interaction]]
   for_each_entry(root, "interaction", path, [&](TomlReader& r, std::size_t) {
     const toml::node* pn = r.node("pair");
@@ -595,58 +599,23 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
     p.cohesion = r.positive("cohesion_energy_density", 0.0, true);
     p.rolling_damping = r.positive("rolling_damping", 0.0, true);
     p.tangential_damping = r.positive("tangential_damping_factor", 1.0, true);
-    p.roll_mode = jkr_roll == "net" ? 1.0 : jkr_roll == "hertz" ? 2.0 : 0.0;
-    p.fric_po = jkr_fric == "pulloff" ? 6.0 * jkr::k_pi * p.gamma : 0.0;
-    p.stiff_overlap = jkr_stiff == "overlap" ? 1.0 : 0.0;
+    p.roll_mode = k.jkr_roll == "net" ? 1.0 : k.jkr_roll == "hertz" ? 2.0 : 0.0;
+    p.fric_po = k.jkr_fric == "pulloff" ? 6.0 * jkr::k_pi * p.gamma : 0.0;
+    p.stiff_overlap = k.jkr_stiff == "overlap" ? 1.0 : 0.0;
     mix_pair(m.materials[ab[0]], m.materials[ab[1]], p);
     m.pairs[ab[0] * nm + ab[1]] = p;
     m.pairs[ab[1] * nm + ab[0]] = p;
     m.pair_defined[ab[0] * nm + ab[1]] = m.pair_defined[ab[1] * nm + ab[0]] = 1;
   });
   set_pair_reach(m);
+}
 
-  // [screen]: walls, feed, sinks and domain from the plant's own terms.
-  const CaseContext ctx{path, std::filesystem::path(path).parent_path(), &mat_index, &m,
-                        &c.warnings};
-  if (screen) {
-    TomlReader sr(*root.table("screen"), "screen", path);
-    sr.string("materials", "");
-    build_roller_screen(ctx, sr, m, c.screen);
-    sr.finish();
-  }
-
-  // [[particle]]
-  std::vector<MaterialUse> particle_mats;
-  for_each_entry(root, "particle", path, [&](TomlReader& r, std::size_t) {
-    ParticleInit pi;
-    pi.material = material_ref(r, "material");
-    pi.radius = r.positive("radius");
-    pi.pos = r.vec3("position");
-    pi.vel = r.vec3("velocity", Vec3{});
-    pi.omega = r.vec3("angular_velocity", Vec3{});
-    pi.fixed = r.boolean("fixed_velocity", false);
-    for (int a = 0; a < 3; ++a)
-      if (pi.pos[a] < m.domain_min[a] || pi.pos[a] > m.domain_max[a])
-        r.fail("position", "the particle lies outside the domain",
-               "move it inside [domain] min/max or enlarge the domain");
-    particle_mats.push_back({pi.material, path, r.line(), r.key_path("material")});
-    c.particles.push_back(pi);
-  });
-
-  // [[wall]], [[factory]], [[sink]]
-  std::vector<MaterialUse> wall_mats;
-  for_each_entry(root, "wall", path, [&](TomlReader& r, std::size_t) {
-    const std::uint16_t mat = read_wall(ctx, r);
-    wall_mats.push_back({mat, path, r.line(), r.key_path("material")});
-  });
-  for_each_entry(root, "factory", path, [&](TomlReader& r, std::size_t k) {
-    read_factory(ctx, r, k);
-    particle_mats.push_back({m.factories.back().material, path, r.line(), r.key_path("material")});
-  });
-  for_each_entry(root, "sink", path, [&](TomlReader& r, std::size_t) { read_sink(ctx, r); });
-
+// [output] into the model (a pallet car's snapshots by default).
+void read_output(TomlReader& root, const std::string& path, Case& c) {
+  Model& m = c.model;
   // [output]
   const toml::table* out_t = root.table("output");
+  static const toml::table empty;
   TomlReader out(out_t ? *out_t : empty, "output", path);
   m.output.particles_csv = out.file_name("particles_csv", "");
   m.output.particles_interval = out.positive("particles_interval", 0.0, true);
@@ -695,9 +664,14 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
     }
   }
   out.finish();
-  root.finish();
+}
 
-  // Every material pair the case can bring into contact must be defined.
+// Every material pair the case can bring into contact must be defined (and the hysteretic
+// spring needs each material's yield strength).
+void check_pairs(const Model& m, const std::string& path,
+                 const std::vector<MaterialUse>& particle_mats,
+                 const std::vector<MaterialUse>& wall_mats) {
+  const std::size_t nm = m.materials.size();
   auto need_pair = [&](const MaterialUse& a, std::uint16_t b) {
     if (m.pair_defined[a.index * nm + b]) return;
     throw CaseError(a.file, a.line, a.key,
@@ -725,8 +699,15 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
         throw CaseError(
             path, 0, "material." + m.materials[a].name + ".yield_strength",
             "the hysteretic spring needs a yield_strength > 0 for every material in use");
+}
 
-  // Time step from the Rayleigh time of the smallest particle (EDEM Theory Reference Guide).
+// The compile step: what the parsed case implies, derived once. The time step (the Rayleigh time
+// of the smallest particle, EDEM Theory Reference Guide, or the JKR dashpots' limit), the skins
+// and their caps, the sinks' index; the checks that need them.
+void compile_model(Case& c, const std::string& path, const SimulationKeys& k, int periodic_line,
+                   const std::vector<MaterialUse>& wall_mats) {
+  Model& m = c.model;
+  const std::size_t nm = m.materials.size();
   double tr = 0.0, rmin = 0.0, rmax = 0.0;
   std::vector<double> rmin_of(nm, 0.0);  // smallest particle of each material
   auto consider = [&](std::uint16_t mat, double radius) {
@@ -744,28 +725,28 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
   for (const auto& w : wall_mats) walls_in_use.push_back(w.index);
   const double dt_jkr = m.normal == NormalModel::jkr ? jkr_dashpot_step(m, rmin_of, walls_in_use)
                                                      : std::numeric_limits<double>::infinity();
-  if (dt_explicit > 0.0) {
-    m.dt = dt_explicit;
-    if (tr > 0.0 && m.dt > tr && !allow_large_dt)
+  if (k.dt_explicit > 0.0) {
+    m.dt = k.dt_explicit;
+    if (tr > 0.0 && m.dt > tr && !k.allow_large_dt)
       throw CaseError(
-          path, sim.line_of("dt"), "simulation.dt",
+          path, k.dt_line, "simulation.dt",
           fmt::format("dt = {:.3g} s exceeds the Rayleigh time {:.3g} s of the smallest "
                       "particle; the run would be unstable",
                       m.dt, tr),
-          fmt::format("use dt = \"auto\" ({:.3g} s) or set allow_large_dt = true", 0.25 * tr));
+          fmt::format("use dt = \"auto\" ({:.3g} s) or set k.allow_large_dt = true", 0.25 * tr));
     if (tr > 0.0 && m.dt > 0.4 * tr)
       c.warnings.push_back(fmt::format(
           "{}:{}: simulation.dt = {:.3g} s is {:.0f} % of the Rayleigh time (above 40 %)", path,
-          sim.line_of("dt"), m.dt, 100.0 * m.dt / tr));
+          k.dt_line, m.dt, 100.0 * m.dt / tr));
     if (m.dt > dt_jkr)
       c.warnings.push_back(fmt::format(
           "{}:{}: simulation.dt = {:.3g} s is above the JKR dashpots' limit {:.3g} s: a bed of "
           "these pellets jitters instead of coming to rest (docs/physics.md, \"Time step\")",
-          path, sim.line_of("dt"), m.dt, dt_jkr));
+          path, k.dt_line, m.dt, dt_jkr));
     c.dt_rule = "given";
   } else {
     if (tr <= 0.0)
-      throw CaseError(path, sim.line_of("dt"), "simulation.dt",
+      throw CaseError(path, k.dt_line, "simulation.dt",
                       "dt = \"auto\" needs at least one particle to size the step",
                       "give dt in seconds");
     m.dt = 0.25 * tr;
@@ -778,26 +759,26 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
   // A run counts its steps in 64 bits and reports at most ~10^6 of them a second: a count past
   // 10^12 (weeks of computing) is a unit typed wrong, not a run.
   if (const double steps = m.duration / m.dt; !(steps <= 1e12)) {
-    const bool dt_given = dt_explicit > 0.0;
-    throw CaseError(path, dt_given ? sim.line_of("dt") : sim.line_of("duration"),
+    const bool dt_given = k.dt_explicit > 0.0;
+    throw CaseError(path, dt_given ? k.dt_line : k.duration_line,
                     dt_given ? "simulation.dt" : "simulation.duration",
                     fmt::format("duration {:.4g} s at dt = {:.4g} s is {:.3g} steps, more than "
                                 "the 10^12 a run can take",
                                 m.duration, m.dt, steps),
                     "check the units: both are in seconds");
   }
-  m.skin = skin_given > 0.0 ? skin_given : 0.2 * (rmin > 0.0 ? rmin : 1e-3);
+  m.skin = k.skin_given > 0.0 ? k.skin_given : 0.2 * (rmin > 0.0 ? rmin : 1e-3);
   m.skin = std::max(m.skin, 1.2 * max_attached_gap(m, rmax));
-  m.skin_steps = skin_steps;
-  m.skin_check_local = skin_check == "local";
+  m.skin_steps = k.skin_steps;
+  m.skin_check_local = k.skin_check_local;
   // A fast particle's share of the skin: by default a quarter of the largest radius (it widens the
   // cells, and so every particle's candidates, by twice that), at least the least share.
-  m.skin_cap = std::max(0.5 * m.skin, skin_cap_given > 0.0 ? skin_cap_given : 0.25 * rmax);
+  m.skin_cap = std::max(0.5 * m.skin, k.skin_cap_given > 0.0 ? k.skin_cap_given : 0.25 * rmax);
   m.sink_index = index_sinks(m.sinks);
   for (int a = 0; a < 3; ++a)
     if (m.periodic[a] && m.period(a) < 2.0 * (2.0 * rmax + m.skin)) {
       throw CaseError(
-          path, dom.line_of("periodic"), "domain.periodic",
+          path, periodic_line, "domain.periodic",
           fmt::format("the periodic length {:.4g} m along axis {} is shorter than twice "
                       "the contact range 2 (2 r_max + skin) = {:.4g} m",
                       m.period(a), a, 2.0 * (2.0 * rmax + m.skin)),
@@ -805,6 +786,97 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
     } else if (m.periodic[a]) {  // fast particles' shares must not reach their own image
       m.skin_cap = std::min(m.skin_cap, std::max(0.5 * m.skin, 0.25 * m.period(a) - rmax));
     }
+}
+
+}  // namespace
+
+double physical_memory_bytes() {
+  const long pages = sysconf(_SC_PHYS_PAGES), size = sysconf(_SC_PAGE_SIZE);
+  return pages > 0 && size > 0 ? static_cast<double>(pages) * static_cast<double>(size) : 0.0;
+}
+
+MemoryEstimate memory_estimate(const Case& c) {
+  const Model& m = c.model;
+  double n = static_cast<double>(c.particles.size());
+  double vmin = 1e300;  // smallest particle volume, for the packing bound
+  for (const ParticleInit& p : c.particles)
+    vmin = std::min(vmin, 4.0 / 3.0 * std::numbers::pi * p.radius * p.radius * p.radius);
+  for (const Factory& f : m.factories) {
+    double per_volume = 0.0;
+    for (const SizeClass& k : f.classes) {
+      const double v = std::numbers::pi / 6.0 * k.diameter * k.diameter * k.diameter;
+      per_volume += k.mass_fraction / v;
+      vmin = std::min(vmin, v);
+    }
+    const double t = std::max(0.0, std::min(f.stop, m.duration) - f.start);
+    n += f.mass_rate * t / m.materials[f.material].density * per_volume;
+  }
+  const Vec3 box = m.domain_max - m.domain_min;
+  if (vmin < 1e300) n = std::min(n, 0.64 * box.x * box.y * box.z / vmin);
+  return {n, n * k_bytes_per_particle, n * k_checkpoint_bytes_per_particle};
+}
+
+Case load_case(const std::string& path, const std::vector<std::string>& overrides) {
+  Case c;
+  Model& m = c.model;
+  m.source = path;
+  m.name = std::filesystem::path(path).stem().string();
+  bool screen = false;
+  toml::table doc = read_document(path, overrides, screen, c.hash);
+  TomlReader root(doc, "", path);
+
+  // The case as parsed: each table into the model, then the scene.
+  const SimulationKeys sim = read_simulation(root, path, screen, m);
+  const int periodic_line = read_domain(doc, root, path, screen, m);
+  const std::map<std::string, std::uint16_t> mat_index = read_materials(root, path, m);
+  const ContactKeys contact = read_contact(root, path, m);
+  read_interactions(root, path, mat_index, contact, m);
+
+  // [screen]: walls, feed, sinks and domain from the plant's own terms.
+  const CaseContext ctx{path, std::filesystem::path(path).parent_path(), &mat_index, &m,
+                        &c.warnings};
+  if (screen) {
+    TomlReader sr(*root.table("screen"), "screen", path);
+    sr.string("materials", "");
+    build_roller_screen(ctx, sr, m, c.screen);
+    sr.finish();
+  }
+
+  // [[particle]]
+  std::vector<MaterialUse> particle_mats;
+  for_each_entry(root, "particle", path, [&](TomlReader& r, std::size_t) {
+    ParticleInit pi;
+    pi.material = material_ref(ctx, r, "material");
+    pi.radius = r.positive("radius");
+    pi.pos = r.vec3("position");
+    pi.vel = r.vec3("velocity", Vec3{});
+    pi.omega = r.vec3("angular_velocity", Vec3{});
+    pi.fixed = r.boolean("fixed_velocity", false);
+    for (int a = 0; a < 3; ++a)
+      if (pi.pos[a] < m.domain_min[a] || pi.pos[a] > m.domain_max[a])
+        r.fail("position", "the particle lies outside the domain",
+               "move it inside [domain] min/max or enlarge the domain");
+    particle_mats.push_back({pi.material, path, r.line(), r.key_path("material")});
+    c.particles.push_back(pi);
+  });
+
+  // [[wall]], [[factory]], [[sink]]
+  std::vector<MaterialUse> wall_mats;
+  for_each_entry(root, "wall", path, [&](TomlReader& r, std::size_t) {
+    const std::uint16_t mat = read_wall(ctx, r);
+    wall_mats.push_back({mat, path, r.line(), r.key_path("material")});
+  });
+  for_each_entry(root, "factory", path, [&](TomlReader& r, std::size_t k) {
+    read_factory(ctx, r, k);
+    particle_mats.push_back({m.factories.back().material, path, r.line(), r.key_path("material")});
+  });
+  for_each_entry(root, "sink", path, [&](TomlReader& r, std::size_t) { read_sink(ctx, r); });
+
+  read_output(root, path, c);
+  root.finish();
+
+  check_pairs(m, path, particle_mats, wall_mats);
+  compile_model(c, path, sim, periodic_line, wall_mats);
   check_placed_overlaps(m, c.particles, particle_mats);
   return c;
 }
