@@ -246,8 +246,7 @@ void gather_block(PairBlock& b, const Particles& p, const BodyRecord* bodies,
     for (int l = 0; l < nl; ++l)
       if (b.touching[l] == 0.0 && b.overlap[l] >= 0.0) {
         b.touching[l] = 1.0;
-        const double reach =
-            jkr::reach(b.reach_i[l], b.ri[l], b.reach_j[l], Wall ? 0.0 : b.rj[l]);
+        const double reach = jkr::reach(b.reach_i[l], b.ri[l], b.reach_j[l], Wall ? 0.0 : b.rj[l]);
         b.delta_max[l] =
             b.gamma[l] > 0.0 ? jkr::hold_overlap(b.r_eff[l], b.e_star[l], b.gamma[l], reach) : 0.0;
       }
