@@ -259,6 +259,16 @@ void gather_block(PairBlock& b, const Particles& p, const BodyRecord* bodies,
   }
 }
 
+// One lane's 3-vector of a block's rows, and back (the law's functions take lane::V3).
+inline lane::V3<double> lane3(const double (&src)[3][k_block_lanes], int l) {
+  return {src[0][l], src[1][l], src[2][l]};
+}
+inline void put3(double (&dst)[3][k_block_lanes], int l, const lane::V3<double>& v) {
+  dst[0][l] = v.x;
+  dst[1][l] = v.y;
+  dst[2][l] = v.z;
+}
+
 // Evaluate the block's contacts; lanes not active compute values nobody reads.
 template <NormalModel NM, RollingModel RM, bool Wall = false>
 void evaluate_pair_block(PairBlock& b, double dt) {
@@ -390,10 +400,10 @@ void evaluate_pair_block(PairBlock& b, double dt) {
     using V = lane::V3<double>;
     const V n{b.nx[l], b.ny[l], b.nz[l]};
     const double li = b.lever_i[l];
-    const V vi{b.vi[0][l], b.vi[1][l], b.vi[2][l]}, wi{b.wi[0][l], b.wi[1][l], b.wi[2][l]};
-    const V pvi{b.pvi[0][l], b.pvi[1][l], b.pvi[2][l]};
-    const V pwi{b.pwi[0][l], b.pwi[1][l], b.pwi[2][l]};
-    const V vj{b.vj[0][l], b.vj[1][l], b.vj[2][l]};
+    const V vi = lane3(b.vi, l), wi = lane3(b.wi, l);
+    const V pvi = lane3(b.pvi, l);
+    const V pwi = lane3(b.pwi, l);
+    const V vj = lane3(b.vj, l);
     V vc, vd;
     if constexpr (Wall) {
       // The wall's surface velocity is in vj; the dashpots' velocity from i's predicted one.
@@ -401,9 +411,9 @@ void evaluate_pair_block(PairBlock& b, double dt) {
       vd = lane::wall_slip(pvi, pwi, li, n, vj);
     } else {
       const double lj = b.lever_j[l];
-      const V wj{b.wj[0][l], b.wj[1][l], b.wj[2][l]};
-      const V pvj{b.pvj[0][l], b.pvj[1][l], b.pvj[2][l]};
-      const V pwj{b.pwj[0][l], b.pwj[1][l], b.pwj[2][l]};
+      const V wj = lane3(b.wj, l);
+      const V pvj = lane3(b.pvj, l);
+      const V pwj = lane3(b.pwj, l);
       vc = lane::slip(vi, wi, li, vj, wj, lj, n);
       // The same from velocities predicted at the force's time (dashpots).
       vd = lane::slip(pvi, pwi, li, pvj, pwj, lj, n);
@@ -419,14 +429,9 @@ void evaluate_pair_block(PairBlock& b, double dt) {
     if constexpr (NM != NormalModel::hysteretic_spring)
       fn = dashpot::normal(fn, b.damp_n[l], root_sn_m, vn_d);
 
-    const lane::V3<double> xi = mindlin::displacement(
-        lane::V3<double>{b.shear[0][l], b.shear[1][l], b.shear[2][l]}, n, vt, dt);
-    b.xi[0][l] = xi.x;
-    b.xi[1][l] = xi.y;
-    b.xi[2][l] = xi.z;
-    b.vtd[0][l] = vtd.x;
-    b.vtd[1][l] = vtd.y;
-    b.vtd[2][l] = vtd.z;
+    const lane::V3<double> xi = mindlin::displacement(lane3(b.shear, l), n, vt, dt);
+    put3(b.xi, l, xi);
+    put3(b.vtd, l, vtd);
     b.fnorm[l] = fn;
     b.rsm[l] = root_sn_m;
   }
@@ -434,25 +439,16 @@ void evaluate_pair_block(PairBlock& b, double dt) {
   for (int l = 0; l < nl; ++l) {
     const lane::V3<double> n{b.nx[l], b.ny[l], b.nz[l]};
     const double fn = b.fnorm[l];
-    const mindlin::Tangential<double> t = mindlin::force<LawCoef>(
-        lane::V3<double>{b.xi[0][l], b.xi[1][l], b.xi[2][l]},
-        lane::V3<double>{b.vtd[0][l], b.vtd[1][l], b.vtd[2][l]}, b.g_star[l], b.radius[l],
-        b.damp_t_n[l], b.rsm[l], b.mu_s[l], b.load[l]);
-    b.shear[0][l] = t.shear.x;
-    b.shear[1][l] = t.shear.y;
-    b.shear[2][l] = t.shear.z;
+    const mindlin::Tangential<double> t =
+        mindlin::force<LawCoef>(lane3(b.xi, l), lane3(b.vtd, l), b.g_star[l], b.radius[l],
+                                b.damp_t_n[l], b.rsm[l], b.mu_s[l], b.load[l]);
+    put3(b.shear, l, t.shear);
     const lane::V3<double> f = n * fn + t.force;
-    b.force[0][l] = f.x;
-    b.force[1][l] = f.y;
-    b.force[2][l] = f.z;
+    put3(b.force, l, f);
     b.normal_force[l] = fn;
     const mindlin::Torques<double> tq = mindlin::torques(n, t.force, b.lever_i[l], b.lever_j[l]);
-    b.torque_i[0][l] = tq.i.x;
-    b.torque_i[1][l] = tq.i.y;
-    b.torque_i[2][l] = tq.i.z;
-    b.torque_j[0][l] = tq.j.x;
-    b.torque_j[1][l] = tq.j.y;
-    b.torque_j[2][l] = tq.j.z;
+    put3(b.torque_i, l, tq.i);
+    put3(b.torque_j, l, tq.j);
   }
   if constexpr (RM == RollingModel::constant_torque) {
     // The limits only, for i and (a particle) j; the kick applies them (physics/rolling.hpp).
@@ -466,27 +462,21 @@ void evaluate_pair_block(PairBlock& b, double dt) {
 #pragma omp simd
     for (int l = 0; l < nl; ++l) {
       const lane::V3<double> n{b.nx[l], b.ny[l], b.nz[l]};
-      const lane::V3<double> wi{b.wi[0][l], b.wi[1][l], b.wi[2][l]};
-      const lane::V3<double> wj{b.wj[0][l], b.wj[1][l], b.wj[2][l]};
-      lane::V3<double> ti{b.torque_i[0][l], b.torque_i[1][l], b.torque_i[2][l]};
-      lane::V3<double> tj{b.torque_j[0][l], b.torque_j[1][l], b.torque_j[2][l]};
+      const lane::V3<double> wi = lane3(b.wi, l);
+      const lane::V3<double> wj = lane3(b.wj, l);
+      lane::V3<double> ti = lane3(b.torque_i, l);
+      lane::V3<double> tj = lane3(b.torque_j, l);
       if constexpr (RM == RollingModel::rvd) {
         rvd::apply(wi, wj, n, b.mu_r[l], b.rload[l], b.r_eff[l], b.in_i[l], b.in_j[l], dt, ti, tj);
       } else if constexpr (RM == RollingModel::epsd) {
-        lane::V3<double> m{b.roll[0][l], b.roll[1][l], b.roll[2][l]};
+        lane::V3<double> m = lane3(b.roll, l);
         epsd::apply(wi, wj, n, b.e_star[l], b.radius[l], b.mu_r[l], b.rload[l], b.r_eff[l],
                     b.rolling_damping[l], b.m_eff[l], b.lever_i[l], b.lever_j[l], b.in_i[l],
                     b.in_j[l], dt, m, ti, tj);
-        b.roll[0][l] = m.x;
-        b.roll[1][l] = m.y;
-        b.roll[2][l] = m.z;
+        put3(b.roll, l, m);
       }
-      b.torque_i[0][l] = ti.x;
-      b.torque_i[1][l] = ti.y;
-      b.torque_i[2][l] = ti.z;
-      b.torque_j[0][l] = tj.x;
-      b.torque_j[1][l] = tj.y;
-      b.torque_j[2][l] = tj.z;
+      put3(b.torque_i, l, ti);
+      put3(b.torque_j, l, tj);
     }
   }
 }
